@@ -1,0 +1,12 @@
+add_library(lc_cli STATIC
+  common/cli_args.cpp
+  common/scene_setup.cpp
+)
+target_link_libraries(lc_cli PUBLIC lc_engine)
+
+add_executable(lightcast
+  lightcast/main.cpp
+  lightcast/cmd_render.cpp
+  lightcast/cmd_atlas.cpp
+)
+target_link_libraries(lightcast PRIVATE lc_cli)

@@ -1,0 +1,45 @@
+// Image comparison for visual regression tests.
+#pragma once
+
+#include "engine/image_io.h"
+
+#include <glm/glm.hpp>
+
+#include <cmath>
+#include <cstdlib>
+
+namespace lc::test {
+
+struct ImageDifference {
+    double mean_abs = 0.0;         // mean |a - b| over RGB, in 8-bit steps
+    double fraction_over = 0.0;    // pixels with any channel differing by more than `threshold`
+};
+
+inline ImageDifference compare_images(const ByteImage& a, const ByteImage& b, int threshold) {
+    ImageDifference d;
+    const std::size_t pixels = static_cast<std::size_t>(a.width) * a.height;
+    std::size_t over = 0;
+    double sum = 0.0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        int worst = 0;
+        for (int c = 0; c < 3; ++c) {
+            const int diff = std::abs(int(a.rgba[p * 4 + c]) - int(b.rgba[p * 4 + c]));
+            sum += diff;
+            worst = std::max(worst, diff);
+        }
+        over += worst > threshold;
+    }
+    d.mean_abs = sum / (3.0 * pixels);
+    d.fraction_over = double(over) / pixels;
+    return d;
+}
+
+// Mean linear RGB over a rectangle of a float image.
+inline glm::vec3 mean_rgb(const FloatImage& img, int x0, int y0, int x1, int y1) {
+    glm::dvec3 sum(0.0);
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) sum += glm::dvec3(img.at(x, y)[0], img.at(x, y)[1], img.at(x, y)[2]);
+    return glm::vec3(sum / double((x1 - x0) * (y1 - y0)));
+}
+
+}  // namespace lc::test
