@@ -195,7 +195,7 @@ TEST_CASE("EXR keeps HDR floats, PNG is display-encoded", "[render]") {
 }
 
 // Visual regression: the built-in Cornell box against tests/reference/.
-// Regenerate on purpose with: LIGHTCAST_UPDATE_REFERENCES=1 ./build/tests/lc_tests "[reference]"
+// Regenerate on purpose with: LIGHTCAST_UPDATE_REFERENCES=1 ./build/bin/lc_tests "[reference]"
 TEST_CASE("builtin:cornell matches its reference image", "[gl][render][reference]") {
     test::gl_context();
     const Scene scene = load_scene("builtin:cornell");

@@ -1,5 +1,6 @@
 // lightcast atlas: lightmap UVs for a scene, written back out as glTF.
 #include "apps/common/cli_args.h"
+#include "apps/common/progress.h"
 #include "apps/common/scene_setup.h"
 #include "apps/lightcast/commands.h"
 #include "engine/atlas.h"
@@ -48,15 +49,8 @@ int run_atlas(int argc, char** argv) {
     options.padding = parse_int("--padding", args.require("--padding"), 0, 64);
     options.max_chart_angle_deg = parse_float("--max-chart-angle", args.require("--max-chart-angle"));
     options.keep_valid_uv1 = !args.has("--regenerate");
-    int last_percent = -1;
-    std::string last_stage;
-    options.progress = [&](const std::string& stage, float done) {
-        const int percent = static_cast<int>(done * 100.0f) / 10 * 10;
-        if (stage == last_stage && percent == last_percent) return;
-        last_stage = stage;
-        last_percent = percent;
-        log_info("atlas: ", stage, " ", percent, "%");
-    };
+    ProgressReporter progress("atlas");
+    options.progress = [&](const std::string& stage, float done) { progress(stage, done); };
 
     Scene scene = load_scene_from_args(args);
     const AtlasStats stats = atlas_scene(scene, options);
