@@ -27,6 +27,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 set(LIGHTCAST_SHADER_DIR "${CMAKE_SOURCE_DIR}/shaders")
 
 add_subdirectory(engine)
+add_subdirectory(gi)
 add_subdirectory(apps)
 
 include(CTest)

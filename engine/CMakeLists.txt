@@ -25,8 +25,10 @@ add_library(lc_engine STATIC
   # GL
   gl_context.cpp
   shader.cpp
+  stage_timer.cpp
   gpu_scene.cpp
   shadow_maps.cpp
+  light_set.cpp
   direct_renderer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/osmesa_dispatch.cpp
 )

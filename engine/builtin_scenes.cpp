@@ -29,7 +29,7 @@ Scene make_cornell() {
     s.materials = {diffuse("white", {0.73f, 0.73f, 0.73f}), diffuse("red", {0.63f, 0.065f, 0.05f}),
                    diffuse("green", {0.14f, 0.45f, 0.091f}), diffuse("lamp", {0.78f, 0.78f, 0.78f})};
     s.materials[kLamp].emissive = glm::vec3(1.0f, 0.85f, 0.6f);
-    s.materials[kLamp].emissive_strength = 4.0f;
+    s.materials[kLamp].emissive_strength = 1.0f;  // a marker: the spot light carries the power
 
     const float w = 1.0f, h = 2.0f, d = 1.0f;
     const int div = 4;  // a few cells per wall keep per-vertex work well sampled

@@ -3,73 +3,22 @@
 #include "engine/gl_state.h"
 #include "engine/log.h"
 
-#include <cmath>
-
 namespace lc {
-namespace {
-
-// Mirrors struct LcLight in shaders/common/punctual_light.glsl (std140).
-struct GpuLight {
-    glm::vec4 position_type;
-    glm::vec4 direction_range;
-    glm::vec4 color_intensity;
-    glm::vec4 spot_shadow;
-    glm::vec4 shadow_texel;
-    glm::mat4 shadow_matrix;
-};
-static_assert(sizeof(GpuLight) == 144, "std140 layout of LcLight");
-
-struct GpuLightBlock {
-    glm::ivec4 count;
-    GpuLight lights[kMaxLights];
-};
-
-float light_type_code(LightType t) {
-    switch (t) {
-        case LightType::Directional: return 0.0f;
-        case LightType::Point: return 1.0f;
-        case LightType::Spot: return 2.0f;
-    }
-    return 1.0f;
-}
-
-}  // namespace
 
 DirectRenderer::DirectRenderer(const GpuScene& scene, const DirectRendererOptions& options)
-    : scene_(scene),
-      program_({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "forward.frag"}},
-               {"LC_MAX_LIGHTS " + std::to_string(kMaxLights)}),
-      shadows_(options.shadow_resolution),
-      light_buffer_(Buffer::create()) {
-    glNamedBufferStorage(light_buffer_.id(), sizeof(GpuLightBlock), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    : scene_(scene), lights_(options.shadow_resolution) {
     set_lights(scene.scene().lights);
 }
 
-void DirectRenderer::set_lights(const std::vector<Light>& all) {
-    std::vector<Light> lights(all.begin(), all.begin() + std::min<std::size_t>(all.size(), kMaxLights));
-    if (all.size() > lights.size()) log_warn("only the first ", kMaxLights, " of ", all.size(), " lights are used");
-    shadows_.run(scene_, lights);
-    GpuLightBlock block{};
-    block.count = glm::ivec4(static_cast<int>(lights.size()), 0, 0, 0);
-    for (std::size_t i = 0; i < lights.size(); ++i) {
-        const Light& l = lights[i];
-        const ShadowInfo& s = shadows_.info()[i];
-        GpuLight& g = block.lights[i];
-        g.position_type = glm::vec4(l.position, light_type_code(l.type));
-        g.direction_range = glm::vec4(glm::normalize(l.direction), l.range);
-        g.color_intensity = glm::vec4(l.color, l.intensity);
-        // KHR_lights_punctual's smooth cone: clamp(cd * scale + offset, 0, 1)^2.
-        const float cos_outer = std::cos(l.outer_cone), cos_inner = std::cos(l.inner_cone);
-        const float scale = 1.0f / std::max(1e-3f, cos_inner - cos_outer);
-        g.spot_shadow = glm::vec4(scale, -cos_outer * scale, static_cast<float>(s.layer), s.far_plane);
-        g.shadow_texel = glm::vec4(s.texel, 0.0f, 0.0f, 0.0f);
-        g.shadow_matrix = s.matrix;
-    }
-    glNamedBufferSubData(light_buffer_.id(), 0, sizeof(block), &block);
-    light_count_ = static_cast<int>(lights.size());
-}
+void DirectRenderer::set_lights(const std::vector<Light>& lights) { lights_.update(scene_, lights); }
 
 void DirectRenderer::draw(const Camera& camera, float aspect) {
+    const int mode = gi_ ? gi_->mode() : 0;
+    if (mode != program_mode_) {
+        program_ = Program({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "forward.frag"}},
+                           {LightSet::max_lights_define(), "LC_GI_MODE " + std::to_string(mode)});
+        program_mode_ = mode;
+    }
     ScopedGlState saved;
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -79,9 +28,9 @@ void DirectRenderer::draw(const Camera& camera, float aspect) {
     program_.use();
     program_.set("u_view_proj", projection_matrix(camera, aspect) * view_matrix(camera));
     program_.set("u_camera_position", camera.position);
-    glBindBufferBase(GL_UNIFORM_BUFFER, 0, light_buffer_.id());
-    glBindTextureUnit(1, shadows_.texture_2d_array());
-    glBindTextureUnit(2, shadows_.texture_cube_array());
+    program_.set("u_output", static_cast<int>(output_));
+    lights_.bind();
+    if (gi_) gi_->bind(program_);
     scene_.bind();
     const Scene& s = scene_.scene();
     for (const GpuDraw& d : scene_.draws()) {

@@ -1,29 +1,42 @@
-// The native reference client's first half: forward rendering of direct
-// light (punctual lights with shadow maps, shared BRDF) plus emission.
-// The lightmap's indirect light is added on top by the GI issue's passes.
+// The native reference client: forward rendering of direct light (punctual
+// lights with shadow maps, shared BRDF) plus emission, plus indirect light
+// from a GiSource (the lightmap, or per-pixel cone tracing) when one is set.
 #pragma once
 
 #include "engine/camera.h"
 #include "engine/gpu_scene.h"
 #include "engine/image_io.h"
+#include "engine/light_set.h"
 #include "engine/shader.h"
-#include "engine/shadow_maps.h"
 
 namespace lc {
 
-constexpr int kMaxLights = 16;
-
 struct DirectRendererOptions {
     int shadow_resolution = 1024;
+};
+
+// What a render writes (the --aov flag).
+enum class RenderOutput { Combined, Direct, Indirect, Albedo };
+
+// Indirect light for the forward pass. The renderer calls bind() before
+// drawing; the GI passes implement it (gi/), so engine/ needs no GI code.
+class GiSource {
+public:
+    virtual ~GiSource() = default;
+    virtual int mode() const = 0;                     // LC_GI_* in shaders/forward.frag
+    virtual void bind(const Program& program) const = 0;
 };
 
 class DirectRenderer {
 public:
     DirectRenderer(const GpuScene& scene, const DirectRendererOptions& options = {});
 
-    // Shadow maps and the light buffer; call when lights or geometry change.
-    // Lights past kMaxLights are ignored with a warning.
+    // Shadow maps and the light block; call when lights or geometry change.
     void set_lights(const std::vector<Light>& lights);
+    const LightSet& lights() const { return lights_; }
+
+    void set_gi(const GiSource* gi) { gi_ = gi; }   // nullptr: direct light only
+    void set_output(RenderOutput output) { output_ = output; }
 
     // Draws into the bound draw framebuffer (viewport set by the caller).
     void draw(const Camera& camera, float aspect);
@@ -33,10 +46,11 @@ public:
 
 private:
     const GpuScene& scene_;
-    Program program_;
-    ShadowMaps shadows_;
-    Buffer light_buffer_;
-    int light_count_ = 0;
+    LightSet lights_;
+    const GiSource* gi_ = nullptr;
+    RenderOutput output_ = RenderOutput::Combined;
+    Program program_;   // built lazily: the GI variant depends on gi_
+    int program_mode_ = -1;
 };
 
 }  // namespace lc

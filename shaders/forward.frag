@@ -1,10 +1,16 @@
-// Forward shading of direct light: every punctual light with its shadow map,
-// the shared BRDF, plus emission. Output is linear HDR radiance.
+// Forward shading: direct light from every punctual light with its shadow
+// map and the shared BRDF, emission, and indirect light by LC_GI_MODE:
+//   0 none, 1 the lightmap (TEXCOORD_1), 2 cone tracing per pixel (screen-vct).
+// Output is linear HDR radiance, or one AOV (u_output).
 #include "common/brdf.glsl"
 #include "common/punctual_light.glsl"
+#include "common/indirect.glsl"
 
 #ifndef LC_MAX_LIGHTS
 #define LC_MAX_LIGHTS 16
+#endif
+#ifndef LC_GI_MODE
+#define LC_GI_MODE 0
 #endif
 
 layout(std140, binding = 0) uniform LightBlock {
@@ -13,6 +19,12 @@ layout(std140, binding = 0) uniform LightBlock {
 };
 
 #include "shadow_lookup.glsl"
+
+#if LC_GI_MODE == 1
+layout(binding = 3) uniform sampler2D u_lightmap;
+#elif LC_GI_MODE == 2
+#include "gi/cone_trace.glsl"
+#endif
 
 in vec3 v_world;
 in vec3 v_normal;
@@ -26,6 +38,7 @@ uniform float u_roughness;
 uniform vec3 u_emission;
 uniform int u_alpha_mask;
 uniform float u_alpha_cutoff;
+uniform int u_output;   // 0 combined, 1 direct, 2 indirect, 3 albedo
 layout(binding = 0) uniform sampler2D u_base_color_tex;
 
 layout(location = 0) out vec4 o_color;
@@ -37,12 +50,25 @@ void main() {
     if (!gl_FrontFacing) n = -n;   // thin and double-sided geometry shades its visible side
     vec3 v = normalize(u_camera_position - v_world);
 
-    vec3 color = u_emission;
+    vec3 direct = u_emission;
     for (int i = 0; i < u_light_count.x; ++i) {
         LcLightSample s = lc_sample_light(u_lights[i], v_world);
         vec3 f = lc_brdf_cos(base.rgb, u_metallic, u_roughness, n, v, s.l);
         if (all(equal(f, vec3(0.0))) || all(equal(s.radiance, vec3(0.0)))) continue;
-        color += f * s.radiance * lc_shadow(u_lights[i], s, v_world, n);
+        direct += f * s.radiance * lc_shadow(u_lights[i], s, v_world, n);
     }
+
+    vec4 gi = vec4(0.0);
+#if LC_GI_MODE == 1
+    gi = texture(u_lightmap, v_uv1);
+#elif LC_GI_MODE == 2
+    gi = lc_trace_texel_gi(v_world, n, v, u_roughness);
+#endif
+    vec3 indirect = lc_indirect(base.rgb, u_metallic, n, v, gi);
+
+    vec3 color = direct + indirect;
+    if (u_output == 1) color = direct;
+    else if (u_output == 2) color = indirect;
+    else if (u_output == 3) color = base.rgb;
     o_color = vec4(color, 1.0);
 }

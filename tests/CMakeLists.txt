@@ -6,7 +6,7 @@ add_executable(lc_tests
   test_render.cpp
   test_gltf_writer.cpp
 )
-target_link_libraries(lc_tests PRIVATE lc_engine Catch2::Catch2)
+target_link_libraries(lc_tests PRIVATE lc_gi Catch2::Catch2)
 target_compile_definitions(lc_tests PRIVATE LIGHTCAST_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 # Headless GL for every test: EGL surfaceless on Mesa (llvmpipe) unless the caller chose a platform.
 catch_discover_tests(lc_tests PROPERTIES TIMEOUT 600 ENVIRONMENT "EGL_PLATFORM=surfaceless")

@@ -48,3 +48,28 @@ GlBackend gl_backend_from_args(const ArgParser& args) {
 }
 
 }  // namespace lc
+
+namespace lc {
+
+void add_camera_options(ArgParser& args) {
+    args.option("--camera-index", "K", "use the scene's K-th camera (default: the first, else a framing view)")
+        .option("--look-at", "ex,ey,ez,tx,ty,tz", "camera at eye e looking at target t (overrides --camera-index)")
+        .option("--fov", "DEG", "vertical field of view in degrees (default: the camera's)");
+}
+
+Camera camera_from_args(const ArgParser& args, const Scene& scene) {
+    CameraChoice choice;
+    if (auto k = args.get("--camera-index")) choice.index = parse_int("--camera-index", *k, 0, 1 << 20);
+    if (auto la = args.get("--look-at")) {
+        const std::vector<float> v = parse_floats("--look-at", *la, 6);
+        choice.look_at = std::make_pair(glm::vec3(v[0], v[1], v[2]), glm::vec3(v[3], v[4], v[5]));
+    }
+    if (auto fov = args.get("--fov")) choice.yfov_degrees = parse_float("--fov", *fov);
+    try {
+        return choose_camera(scene, choice);
+    } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+    }
+}
+
+}  // namespace lc

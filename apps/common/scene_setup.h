@@ -3,6 +3,7 @@
 #pragma once
 
 #include "apps/common/cli_args.h"
+#include "engine/camera.h"
 #include "engine/gl_context.h"
 #include "engine/scene.h"
 
@@ -16,5 +17,9 @@ void add_gl_option(ArgParser& args);
 Scene load_scene_from_args(const ArgParser& args);
 
 GlBackend gl_backend_from_args(const ArgParser& args);
+
+// --camera-index, --look-at, --fov.
+void add_camera_options(ArgParser& args);
+Camera camera_from_args(const ArgParser& args, const Scene& scene);
 
 }  // namespace lc

@@ -1,5 +1,6 @@
 // lightcast atlas: lightmap UVs for a scene, written back out as glTF.
 #include "apps/common/cli_args.h"
+#include "apps/common/gi_setup.h"
 #include "apps/common/progress.h"
 #include "apps/common/scene_setup.h"
 #include "apps/lightcast/commands.h"
@@ -13,18 +14,6 @@
 #include <fstream>
 
 namespace lc {
-
-nlohmann::json atlas_stats_json(const AtlasStats& s) {
-    return {{"resolution", s.resolution},
-            {"charts", s.charts},
-            {"triangles", s.triangles},
-            {"utilization", s.utilization},
-            {"overlapping_texels", s.overlapping_texels},
-            {"min_padding_texels", s.min_padding_texels},
-            {"texels_per_meter", s.texels_per_meter},
-            {"generated", s.generated},
-            {"seconds", s.seconds}};
-}
 
 int run_atlas(int argc, char** argv) {
     ArgParser args("lightcast atlas [options] --out OUT.gltf",

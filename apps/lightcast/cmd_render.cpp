@@ -1,31 +1,49 @@
 // lightcast render: the native reference client's frame, written to a file.
 #include "apps/common/cli_args.h"
+#include "apps/common/gi_setup.h"
+#include "apps/common/progress.h"
 #include "apps/common/scene_setup.h"
 #include "apps/lightcast/commands.h"
-#include "engine/camera.h"
 #include "engine/direct_renderer.h"
 #include "engine/gpu_scene.h"
 #include "engine/log.h"
+#include "gi/gi_sources.h"
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 
 namespace lc {
+namespace {
+
+RenderOutput parse_aov(const std::string& v) {
+    if (v == "combined") return RenderOutput::Combined;
+    if (v == "direct") return RenderOutput::Direct;
+    if (v == "indirect") return RenderOutput::Indirect;
+    if (v == "albedo") return RenderOutput::Albedo;
+    throw UsageError("--aov " + v + ": expected combined, direct, indirect or albedo");
+}
+
+}  // namespace
 
 int run_render(int argc, char** argv) {
     ArgParser args("lightcast render [options] --out IMG.png|IMG.exr",
-                   "Renders the scene with direct light (punctual lights with shadow maps, Lambert +\n"
-                   "GGX BRDF) and emission. PNG is display-encoded (exposure, clamp, sRGB); EXR keeps\n"
-                   "linear float radiance.");
+                   "Renders the scene as the native reference client: direct light (punctual lights with\n"
+                   "shadow maps, Lambert + GGX BRDF), emission, and indirect light (--gi). PNG is\n"
+                   "display-encoded (exposure, clamp, sRGB); EXR keeps linear float radiance.");
     add_scene_options(args);
     add_gl_option(args);
-    args.option("--camera-index", "K", "use the scene's K-th camera (default: the first, else a framing view)")
-        .option("--look-at", "ex,ey,ez,tx,ty,tz", "camera at eye e looking at target t (overrides --camera-index)")
-        .option("--fov", "DEG", "vertical field of view in degrees (default: the camera's)")
-        .option("--size", "WxH", "image size in pixels", "1280x720")
+    add_camera_options(args);
+    args.option("--size", "WxH", "image size in pixels", "1280x720")
+        .option("--gi", "none|lightmap|screen-vct",
+                "indirect light: none; the lightmap through TEXCOORD_1 (from --lightmap-in, else baked\n"
+                "now); or the same cones traced per pixel (the view-dependent reference)", "none")
+        .option("--lightmap-in", "LM.exr", "a lightmap from 'lightcast bake' (same scene and --lightmap)")
+        .option("--aov", "combined|direct|indirect|albedo", "what to write", "combined")
         .option("--exposure", "EV", "exposure in stops applied before PNG encoding", "0")
         .option("--shadow-res", "N", "shadow map resolution in texels", "1024")
         .option("--out", "IMG", "output image (.png or .exr)");
+    add_gi_options(args);
     if (!args.parse(argc, argv)) {
         std::fputs(args.help().c_str(), stdout);
         return 0;
@@ -33,23 +51,19 @@ int run_render(int argc, char** argv) {
     const std::string out = args.require("--out");
     const auto [width, height] = parse_size("--size", args.require("--size"));
     const float exposure = parse_float("--exposure", args.require("--exposure"));
-    CameraChoice choice;
-    if (auto k = args.get("--camera-index")) choice.index = parse_int("--camera-index", *k, 0, 1 << 20);
-    if (auto la = args.get("--look-at")) {
-        const std::vector<float> v = parse_floats("--look-at", *la, 6);
-        choice.look_at = std::make_pair(glm::vec3(v[0], v[1], v[2]), glm::vec3(v[3], v[4], v[5]));
-    }
-    if (auto fov = args.get("--fov")) choice.yfov_degrees = parse_float("--fov", *fov);
+    const std::string gi_mode = args.require("--gi");
+    if (gi_mode != "none" && gi_mode != "lightmap" && gi_mode != "screen-vct")
+        throw UsageError("--gi " + gi_mode + ": expected none, lightmap or screen-vct");
+    const RenderOutput aov = parse_aov(args.require("--aov"));
     DirectRendererOptions options;
     options.shadow_resolution = parse_int("--shadow-res", args.require("--shadow-res"), 16, 8192);
+    BakeOptions bake = bake_options_from_args(args);
 
-    const Scene scene = load_scene_from_args(args);
-    Camera camera;
-    try {
-        camera = choose_camera(scene, choice);
-    } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-    }
+    Scene scene = load_scene_from_args(args);
+    const Camera camera = camera_from_args(args, scene);
+    // Both GI modes need the atlas: screen-vct traces the volume that the
+    // lightmap bake lights (bounces included), so the two stay comparable.
+    if (gi_mode != "none") atlas_for_lightmap(scene, bake.lightmap);
 
     GlContextOptions gl;
     gl.backend = gl_backend_from_args(args);
@@ -62,10 +76,36 @@ int run_render(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     GpuScene gpu_scene(scene);
     DirectRenderer renderer(gpu_scene, options);
+    renderer.set_output(aov);
+    std::unique_ptr<LightmapBaker> baker;
+    std::unique_ptr<GiSource> gi;
+    auto bake_now = [&] {
+        bake.camera_position = camera.position;
+        baker = std::make_unique<LightmapBaker>(gpu_scene, renderer.lights(), bake);
+        ProgressReporter progress("bake");
+        baker->bake([&](const std::string& stage, float done) { progress(stage, done); });
+    };
+    if (gi_mode == "lightmap") {
+        if (auto in = args.get("--lightmap-in")) {
+            const FloatImage lm = read_exr(*in);
+            if (lm.width != bake.lightmap || lm.height != bake.lightmap)
+                throw UsageError(cat(*in, " is ", lm.width, "x", lm.height, " but --lightmap is ", bake.lightmap,
+                                     " (pass the --lightmap it was baked with)"));
+            gi = std::make_unique<LightmapGi>(lm);
+        } else {
+            bake_now();
+            gi = std::make_unique<LightmapGi>(baker->lightmap());
+        }
+    } else if (gi_mode == "screen-vct") {
+        bake_now();
+        gi = std::make_unique<ScreenVctGi>(baker->grid(), baker->radiance(), baker->cones());
+    }
+    renderer.set_gi(gi.get());
     const FloatImage image = renderer.render(camera, width, height);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     write_image(out, image, exposure);
-    std::printf("wrote %s (%dx%d, camera '%s', %.0f ms)\n", out.c_str(), width, height, camera.name.c_str(), ms);
+    std::printf("wrote %s (%dx%d, camera '%s', gi %s, %.0f ms)\n", out.c_str(), width, height, camera.name.c_str(),
+                gi_mode.c_str(), ms);
     return 0;
 }
 

@@ -6,5 +6,6 @@ namespace lc {
 
 int run_render(int argc, char** argv);   // argv[0] is the subcommand name
 int run_atlas(int argc, char** argv);
+int run_bake(int argc, char** argv);
 
 }  // namespace lc

@@ -19,8 +19,9 @@ constexpr const char* kHelp =
     "space and streams it to web clients.\n"
     "\n"
     "commands:\n"
-    "  render   render a scene with direct light to PNG or EXR (native reference client)\n"
+    "  render   render a scene (direct light + optional GI) to PNG or EXR (native reference client)\n"
     "  atlas    build the lightmap atlas (TEXCOORD_1) and write the scene as glTF\n"
+    "  bake     compute the whole lightmap (voxel cone tracing in texture space) to EXR\n"
     "\n"
     "Run 'lightcast COMMAND --help' for the options of a command.\n"
     "Environment: LIGHTCAST_LOG=error|warn|info|debug, LIGHTCAST_SHADER_DIR=<shaders folder>.\n";
@@ -30,7 +31,7 @@ struct Command {
     int (*run)(int, char**);
 };
 
-constexpr Command kCommands[] = {{"render", lc::run_render}, {"atlas", lc::run_atlas}};
+constexpr Command kCommands[] = {{"render", lc::run_render}, {"atlas", lc::run_atlas}, {"bake", lc::run_bake}};
 
 }  // namespace
 

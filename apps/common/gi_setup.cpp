@@ -1,0 +1,71 @@
+#include "apps/common/gi_setup.h"
+
+#include "apps/common/progress.h"
+
+namespace lc {
+
+void add_gi_options(ArgParser& args) {
+    args.option("--lightmap", "N", "lightmap resolution in texels (N x N)", "1024")
+        .option("--voxels", "V", "voxel grid resolution per edge (power of two, 8..512)", "128")
+        .option("--cones", "C", "diffuse cones over the hemisphere (1..32)", "6")
+        .option("--cone-aperture", "DEG", "full diffuse cone aperture (default: cones tile the hemisphere)")
+        .option("--bounces", "B", "light bounces (1 = the paper's single bounce)", "1");
+}
+
+BakeOptions bake_options_from_args(const ArgParser& args) {
+    BakeOptions o;
+    o.lightmap = parse_int("--lightmap", args.require("--lightmap"), 8, 8192);
+    o.voxels = parse_int("--voxels", args.require("--voxels"), 8, 512);
+    if (o.voxels & (o.voxels - 1)) throw UsageError("--voxels must be a power of two");
+    o.cones.diffuse_cones = parse_int("--cones", args.require("--cones"), 1, 32);
+    if (auto a = args.get("--cone-aperture")) {
+        o.cones.aperture_deg = parse_float("--cone-aperture", *a);
+        if (!(o.cones.aperture_deg > 0.0f && o.cones.aperture_deg < 180.0f))
+            throw UsageError("--cone-aperture must be between 0 and 180 degrees");
+    }
+    o.bounces = parse_int("--bounces", args.require("--bounces"), 1, 16);
+    return o;
+}
+
+AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution) {
+    AtlasOptions options;
+    options.resolution = lightmap_resolution;
+    ProgressReporter progress("atlas");
+    options.progress = [&](const std::string& stage, float done) { progress(stage, done); };
+    return atlas_scene(scene, options);
+}
+
+nlohmann::json atlas_stats_json(const AtlasStats& s) {
+    return {{"resolution", s.resolution},
+            {"charts", s.charts},
+            {"triangles", s.triangles},
+            {"utilization", s.utilization},
+            {"overlapping_texels", s.overlapping_texels},
+            {"min_padding_texels", s.min_padding_texels},
+            {"texels_per_meter", s.texels_per_meter},
+            {"generated", s.generated},
+            {"seconds", s.seconds}};
+}
+
+nlohmann::json bake_stats_json(const BakeStats& s, const BakeOptions& o) {
+    nlohmann::json stages = nlohmann::json::object();
+    double cpu = 0.0, gpu = 0.0;
+    for (const auto& [name, t] : s.stages) {
+        stages[name] = {{"cpu_ms", t.cpu_ms}, {"gpu_ms", t.gpu_ms}, {"runs", t.runs}};
+        cpu += t.cpu_ms;
+        gpu += t.gpu_ms;
+    }
+    return {{"lightmap", s.lightmap},
+            {"valid_texels", s.valid_texels},
+            {"voxel_resolution", s.voxel_resolution},
+            {"filled_voxels", s.filled_voxels},
+            {"nan_texels", s.nan_texels},
+            {"bounces", s.bounces},
+            {"diffuse_cones", o.cones.diffuse_cones},
+            {"cone_aperture_deg", glm::degrees(2.0f * std::atan(diffuse_cone_tan(o.cones)))},
+            {"stages", stages},
+            {"total_cpu_ms", cpu},
+            {"total_gpu_ms", gpu}};
+}
+
+}  // namespace lc

@@ -1,0 +1,12 @@
+add_library(lc_gi STATIC
+  voxel_grid.cpp
+  texel_gbuffer.cpp
+  voxelizer.cpp
+  light_injection.cpp
+  cone_tracer.cpp
+  dilation.cpp
+  bounce.cpp
+  lightmap_baker.cpp
+  gi_sources.cpp
+)
+target_link_libraries(lc_gi PUBLIC lc_engine)

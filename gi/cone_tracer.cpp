@@ -1,0 +1,96 @@
+#include "gi/cone_tracer.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace lc {
+
+std::vector<glm::vec4> diffuse_cone_set(int count) {
+    if (count < 1 || count > 32) throw std::invalid_argument("diffuse cone count must be in [1, 32]");
+    std::vector<glm::vec4> cones;
+    const float golden = 2.39996323f;   // pi * (3 - sqrt 5)
+    const float weight = 2.0f * 3.14159265f / count;
+    for (int i = 0; i < count; ++i) {
+        // Equal-area rings of the hemisphere: cos(theta) uniform in (0, 1].
+        const float z = 1.0f - (i + 0.5f) / count;
+        const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        const float phi = golden * i;
+        cones.emplace_back(r * std::cos(phi), r * std::sin(phi), z, weight);
+    }
+    return cones;
+}
+
+float diffuse_cone_tan(const ConeOptions& o) {
+    if (o.aperture_deg > 0.0f) return std::tan(glm::radians(std::min(o.aperture_deg, 179.0f)) * 0.5f);
+    // Half-angle whose cap covers 1/count of the hemisphere: 1 - cos = 1/count.
+    const float cos_half = 1.0f - 1.0f / o.diffuse_cones;
+    return std::tan(std::acos(std::max(cos_half, -1.0f)));
+}
+
+void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options, GLuint radiance) {
+    program.set("u_grid_origin", grid.origin);
+    program.set("u_grid_size", grid.size);
+    program.set("u_voxel_size", grid.voxel_size());
+    program.set("u_max_lod", static_cast<float>(grid.levels() - 1));
+    program.set("u_step", options.step);
+    program.set("u_normal_offset", options.normal_offset);
+    const std::vector<glm::vec4> cones = diffuse_cone_set(options.diffuse_cones);
+    program.set("u_cone_count", static_cast<int>(cones.size()));
+    program.set("u_cone_tan", diffuse_cone_tan(options));
+    glProgramUniform4fv(program.id(), program.location("u_cones"), static_cast<GLsizei>(cones.size()), &cones[0][0]);
+    glBindTextureUnit(4, radiance);
+}
+
+ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
+    : resolution_(resolution),
+      grid_(grid),
+      list_program_({{GL_COMPUTE_SHADER, "texel_list.comp"}}),
+      trace_program_({{GL_COMPUTE_SHADER, "cone_trace_lightmap.comp"}}),
+      list_(Buffer::create()),
+      buried_(Texture::create(GL_TEXTURE_2D)) {
+    const GLsizeiptr bytes = (4 + static_cast<GLsizeiptr>(resolution) * resolution) * sizeof(GLuint);
+    glNamedBufferStorage(list_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glTextureStorage2D(buried_.id(), 1, GL_R8, resolution, resolution);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearTexImage(buried_.id(), 0, GL_RED, GL_FLOAT, zero);
+}
+
+void ConeTracer::list_valid_texels(const TexelGBuffer& tsg, StageTimer* timer) {
+    StageScope stage(timer, "list");
+    const GLuint header[4] = {0, 1, 1, 0};   // dispatch x, y, z; count
+    glNamedBufferSubData(list_.id(), 0, sizeof(header), header);
+    list_program_.use();
+    list_program_.set("u_resolution", resolution_);
+    list_program_.set("u_group_size", 64);
+    tsg.bind();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
+    const GLuint groups = (resolution_ + 7) / 8;
+    glDispatchCompute(groups, groups, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+}
+
+std::size_t ConeTracer::listed_texels() const {
+    GLuint count = 0;
+    glGetNamedBufferSubData(list_.id(), 3 * sizeof(GLuint), sizeof(GLuint), &count);
+    return count;
+}
+
+void ConeTracer::run(const TexelGBuffer& tsg, GLuint radiance, GLuint lightmap, int parts,
+                     const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer,
+                     const char* stage_name) {
+    StageScope stage(timer, stage_name);
+    trace_program_.use();
+    set_cone_uniforms(trace_program_, grid_, options, radiance);
+    trace_program_.set("u_parts", parts);
+    trace_program_.set("u_camera_position", camera_position);
+    tsg.bind();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
+    glBindImageTexture(0, lightmap, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
+    glBindImageTexture(1, buried_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, list_.id());
+    glDispatchComputeIndirect(0);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+}
+
+}  // namespace lc

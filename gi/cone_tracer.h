@@ -1,0 +1,57 @@
+// Cone tracing into the lightmap over a list of texels (compacted on the GPU
+// and dispatched indirectly, so cost follows the texel count): diffuse cones
+// give RGB = irradiance / pi, one specular cone gives A.
+#pragma once
+
+#include "engine/gl_objects.h"
+#include "engine/shader.h"
+#include "engine/stage_timer.h"
+#include "gi/texel_gbuffer.h"
+#include "gi/voxel_grid.h"
+
+#include <vector>
+
+namespace lc {
+
+struct ConeOptions {
+    int diffuse_cones = 6;        // cones over the hemisphere (1..32)
+    float aperture_deg = 0.0f;    // full diffuse cone aperture; 0 = derived so the cones tile the hemisphere
+    float step = 0.5f;            // march step as a fraction of the cone diameter
+    float normal_offset = 1.0f;   // start offset along the normal, in voxels
+};
+
+// Directions (tangent space, z = normal) and solid-angle weights of the
+// diffuse cones: a spherical Fibonacci set, equal solid angle per cone.
+std::vector<glm::vec4> diffuse_cone_set(int count);
+float diffuse_cone_tan(const ConeOptions& options);
+
+// Sets the uniforms of shaders/gi/cone_trace.glsl on `program` and binds the
+// radiance volume to its unit (4). Used by the lightmap pass and screen-vct.
+void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options, GLuint radiance);
+
+enum ConeParts : int { kDiffuse = 1, kSpecular = 2 };
+
+class ConeTracer {
+public:
+    ConeTracer(int resolution, const VoxelGrid& grid);
+
+    // Lists every valid TSG texel (the scene-load strategy).
+    void list_valid_texels(const TexelGBuffer& tsg, StageTimer* timer = nullptr);
+    std::size_t listed_texels() const;   // reads back the count
+
+    // Traces `parts` for the listed texels into `lightmap` (RGBA16F).
+    void run(const TexelGBuffer& tsg, GLuint radiance, GLuint lightmap, int parts, const glm::vec3& camera_position,
+             const ConeOptions& options, StageTimer* timer = nullptr, const char* stage = "diffuse");
+
+    GLuint texel_list() const { return list_.id(); }
+    GLuint buried() const { return buried_.id(); }   // R8: 1 where every cone starts inside geometry
+
+private:
+    int resolution_;
+    VoxelGrid grid_;
+    Program list_program_, trace_program_;
+    Buffer list_;
+    Texture buried_;
+};
+
+}  // namespace lc

@@ -1,0 +1,86 @@
+#include "gi/voxelizer.h"
+
+#include "engine/gl_state.h"
+
+#include <vector>
+
+namespace lc {
+namespace {
+
+Texture make_volume(GLenum format, int resolution) {
+    Texture t = Texture::create(GL_TEXTURE_3D);
+    glTextureStorage3D(t.id(), 1, format, resolution, resolution, resolution);
+    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return t;
+}
+
+constexpr GLuint kAccumStride = 10;   // shaders/gi/voxel_accum.glsl
+
+}  // namespace
+
+Voxelizer::Voxelizer(const VoxelGrid& grid)
+    : grid_(grid),
+      raster_({{GL_VERTEX_SHADER, "voxelize.vert"}, {GL_GEOMETRY_SHADER, "voxelize.geom"},
+               {GL_FRAGMENT_SHADER, "voxelize.frag"}}),
+      resolve_({{GL_COMPUTE_SHADER, "voxel_resolve.comp"}}),
+      fbo_(Framebuffer::create()),
+      accum_(Buffer::create()),
+      albedo_opacity_(make_volume(GL_RGBA8, grid.resolution)),
+      normal_(make_volume(GL_RGBA16F, grid.resolution)),
+      emission_(make_volume(GL_RGBA16F, grid.resolution)) {
+    const GLsizeiptr voxels = static_cast<GLsizeiptr>(grid.resolution) * grid.resolution * grid.resolution;
+    glNamedBufferStorage(accum_.id(), voxels * kAccumStride * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, grid.resolution);
+    glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, grid.resolution);
+}
+
+void Voxelizer::run(const GpuScene& scene, StageTimer* timer) {
+    StageScope stage(timer, "voxelize");
+    ScopedGlState saved;
+    const GLuint zero = 0;
+    glClearNamedBufferData(accum_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, accum_.id());
+
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+    glViewport(0, 0, grid_.resolution, grid_.resolution);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    raster_.use();
+    raster_.set("u_grid_origin", grid_.origin);
+    raster_.set("u_voxel_size", grid_.voxel_size());
+    raster_.set("u_voxel_resolution", grid_.resolution);
+    scene.bind();
+    const Scene& s = scene.scene();
+    for (const GpuDraw& d : scene.draws()) {
+        const Material& m = s.materials[d.material];
+        raster_.set("u_base_color", m.base_color);
+        raster_.set("u_emission", m.emission());
+        raster_.set("u_alpha_mask", m.alpha_mode == AlphaMode::Opaque ? 0 : 1);
+        raster_.set("u_alpha_cutoff", m.alpha_mode == AlphaMode::Mask ? m.alpha_cutoff : 0.5f);
+        glBindTextureUnit(0, scene.base_color_texture(m));
+        scene.draw(d);
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+
+    resolve_.use();
+    resolve_.set("u_voxel_resolution", grid_.resolution);
+    glBindImageTexture(0, albedo_opacity_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    glBindImageTexture(1, normal_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    glBindImageTexture(2, emission_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    const GLuint groups = (grid_.resolution + 3) / 4;
+    glDispatchCompute(groups, groups, groups);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+}
+
+std::size_t Voxelizer::count_filled() const {
+    const std::size_t n = static_cast<std::size_t>(grid_.resolution) * grid_.resolution * grid_.resolution;
+    std::vector<std::uint8_t> data(n * 4);
+    glGetTextureImage(albedo_opacity_.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(data.size()), data.data());
+    std::size_t filled = 0;
+    for (std::size_t i = 3; i < data.size(); i += 4) filled += data[i] > 0;
+    return filled;
+}
+
+}  // namespace lc

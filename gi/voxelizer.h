@@ -1,0 +1,35 @@
+// Voxelization: the scene's surfaces into a cubic grid fitted to the scene.
+// Per voxel: albedo and opacity (a voxel that contains surface is opaque),
+// the mean normal, and emission, averaged with integer atomics so the same
+// input gives bit-identical volumes.
+#pragma once
+
+#include "engine/gl_objects.h"
+#include "engine/gpu_scene.h"
+#include "engine/shader.h"
+#include "engine/stage_timer.h"
+#include "gi/voxel_grid.h"
+
+namespace lc {
+
+class Voxelizer {
+public:
+    explicit Voxelizer(const VoxelGrid& grid);
+
+    void run(const GpuScene& scene, StageTimer* timer = nullptr);
+
+    const VoxelGrid& grid() const { return grid_; }
+    GLuint albedo_opacity() const { return albedo_opacity_.id(); }   // RGBA8
+    GLuint normal() const { return normal_.id(); }                   // RGBA16F xyz, w = |mean normal|
+    GLuint emission() const { return emission_.id(); }               // RGBA16F
+    std::size_t count_filled() const;                                // voxels with opacity > 0 (reads back)
+
+private:
+    VoxelGrid grid_;
+    Program raster_, resolve_;
+    Framebuffer fbo_;
+    Buffer accum_;
+    Texture albedo_opacity_, normal_, emission_;
+};
+
+}  // namespace lc

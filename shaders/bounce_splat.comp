@@ -1,0 +1,46 @@
+// Multiple bounces: each listed texel sends albedo x (irradiance / pi), its
+// diffusely reflected indirect radiance, to the voxel it lies in. Integer
+// sums (fixed point, u_scale units per radiance unit) keep it deterministic.
+layout(local_size_x = 64) in;
+
+layout(std430, binding = 1) readonly buffer TexelList {
+    uint u_dispatch[3];
+    uint u_count;
+    uint u_texels[];
+};
+layout(std430, binding = 2) buffer BounceAccum {
+    uint u_bounce_accum[];   // 4 per voxel: r, g, b, texel count
+};
+layout(std430, binding = 3) buffer BounceMax {
+    uint u_max_bits;         // floatBitsToUint of the largest component (order-preserving for >= 0)
+};
+
+layout(binding = 5) uniform sampler2D u_tsg_position;
+layout(binding = 7) uniform sampler2D u_tsg_albedo;
+layout(binding = 3) uniform sampler2D u_lightmap;
+
+uniform vec3 u_grid_origin;
+uniform float u_voxel_size;
+uniform int u_voxel_resolution;
+uniform int u_find_max;   // 1: only find the largest value (first pass)
+uniform float u_scale;
+
+void main() {
+    uint index = gl_GlobalInvocationID.x;
+    if (index >= u_count) return;
+    ivec2 t = ivec2(u_texels[index] & 0xffffu, u_texels[index] >> 16);
+    vec3 value = texelFetch(u_tsg_albedo, t, 0).rgb * max(texelFetch(u_lightmap, t, 0).rgb, vec3(0.0));
+    if (any(isnan(value)) || any(isinf(value))) value = vec3(0.0);
+    if (u_find_max == 1) {
+        atomicMax(u_max_bits, floatBitsToUint(max(value.r, max(value.g, value.b))));
+        return;
+    }
+    ivec3 v = ivec3(floor((texelFetch(u_tsg_position, t, 0).xyz - u_grid_origin) / u_voxel_size));
+    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, ivec3(u_voxel_resolution)))) return;
+    uint i = uint(v.x + u_voxel_resolution * (v.y + u_voxel_resolution * v.z)) * 4u;
+    uvec3 fixed_point = uvec3(value * u_scale + 0.5);
+    atomicAdd(u_bounce_accum[i + 0u], fixed_point.r);
+    atomicAdd(u_bounce_accum[i + 1u], fixed_point.g);
+    atomicAdd(u_bounce_accum[i + 2u], fixed_point.b);
+    atomicAdd(u_bounce_accum[i + 3u], 1u);
+}

@@ -1,0 +1,42 @@
+// Cone tracing into the lightmap, one invocation per listed texel: RGB the
+// diffuse irradiance / pi (u_parts bit 1), A the specular luminance along the
+// reflected view vector of u_camera_position (bit 2). Texels whose cones all
+// start inside geometry are flagged as buried (behind a wall or under an
+// object) so dilation replaces them.
+#include "gi/cone_trace.glsl"
+
+layout(local_size_x = 64) in;
+
+layout(std430, binding = 1) readonly buffer TexelList {
+    uint u_dispatch[3];
+    uint u_count;
+    uint u_texels[];
+};
+
+layout(binding = 5) uniform sampler2D u_tsg_position;
+layout(binding = 6) uniform sampler2D u_tsg_normal;
+layout(binding = 8) uniform sampler2D u_tsg_material;
+layout(rgba16f, binding = 0) uniform image2D u_lightmap;
+layout(r8, binding = 1) uniform writeonly image2D u_buried;
+
+uniform int u_parts;
+uniform vec3 u_camera_position;
+
+void main() {
+    uint index = gl_GlobalInvocationID.x;
+    if (index >= u_count) return;
+    ivec2 t = ivec2(u_texels[index] & 0xffffu, u_texels[index] >> 16);
+    vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
+    vec3 n = normalize(texelFetch(u_tsg_normal, t, 0).xyz);
+    vec4 value = imageLoad(u_lightmap, t);
+    if ((u_parts & 1) != 0) {
+        float buried;
+        value.rgb = lc_trace_diffuse(p, n, buried);
+        imageStore(u_buried, t, vec4(buried > 0.9 ? 1.0 : 0.0));
+    }
+    if ((u_parts & 2) != 0) {
+        float roughness = texelFetch(u_tsg_material, t, 0).r;
+        value.a = lc_trace_specular(p, n, normalize(u_camera_position - p), roughness);
+    }
+    imageStore(u_lightmap, t, value);
+}
