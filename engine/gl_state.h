@@ -26,10 +26,12 @@ public:
     }
     ~ScopedGlState() {
         glViewport(viewport_[0], viewport_[1], viewport_[2], viewport_[3]);
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, draw_fbo_);
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo_);
-        glUseProgram(program_);
-        glBindVertexArray(vao_);
+        // A saved object may have been deleted while bound (it stays current
+        // until replaced): restore it only if it still exists.
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glIsFramebuffer(draw_fbo_) ? draw_fbo_ : 0);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, glIsFramebuffer(read_fbo_) ? read_fbo_ : 0);
+        glUseProgram(glIsProgram(program_) ? program_ : 0);
+        glBindVertexArray(glIsVertexArray(vao_) ? vao_ : 0);
         set(GL_DEPTH_TEST, depth_test_);
         set(GL_CULL_FACE, cull_face_);
         set(GL_POLYGON_OFFSET_FILL, polygon_offset_);

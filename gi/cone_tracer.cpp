@@ -27,7 +27,8 @@ float diffuse_cone_tan(const ConeOptions& o) {
     return std::tan(std::acos(std::max(cos_half, -1.0f)));
 }
 
-void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options, GLuint radiance) {
+void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options,
+                       const RadianceVolume& radiance) {
     program.set("u_grid_origin", grid.origin);
     program.set("u_grid_size", grid.size);
     program.set("u_voxel_size", grid.voxel_size());
@@ -38,7 +39,8 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     program.set("u_cone_count", static_cast<int>(cones.size()));
     program.set("u_cone_tan", diffuse_cone_tan(options));
     glProgramUniform4fv(program.id(), program.location("u_cones"), static_cast<GLsizei>(cones.size()), &cones[0][0]);
-    glBindTextureUnit(4, radiance);
+    glBindTextureUnit(4, radiance.base);
+    for (int d = 0; d < 6; ++d) glBindTextureUnit(14 + d, radiance.aniso[d]);
 }
 
 ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
@@ -75,7 +77,7 @@ std::size_t ConeTracer::listed_texels() const {
     return count;
 }
 
-void ConeTracer::run(const TexelGBuffer& tsg, GLuint radiance, GLuint lightmap, int parts,
+void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, int parts,
                      const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer,
                      const char* stage_name) {
     StageScope stage(timer, stage_name);

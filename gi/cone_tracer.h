@@ -6,6 +6,7 @@
 #include "engine/gl_objects.h"
 #include "engine/shader.h"
 #include "engine/stage_timer.h"
+#include "gi/light_injection.h"
 #include "gi/texel_gbuffer.h"
 #include "gi/voxel_grid.h"
 
@@ -26,8 +27,10 @@ std::vector<glm::vec4> diffuse_cone_set(int count);
 float diffuse_cone_tan(const ConeOptions& options);
 
 // Sets the uniforms of shaders/gi/cone_trace.glsl on `program` and binds the
-// radiance volume to its unit (4). Used by the lightmap pass and screen-vct.
-void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options, GLuint radiance);
+// radiance volumes to their units (4, 14..19). Used by the lightmap pass and
+// screen-vct.
+void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options,
+                       const RadianceVolume& radiance);
 
 enum ConeParts : int { kDiffuse = 1, kSpecular = 2 };
 
@@ -40,7 +43,7 @@ public:
     std::size_t listed_texels() const;   // reads back the count
 
     // Traces `parts` for the listed texels into `lightmap` (RGBA16F).
-    void run(const TexelGBuffer& tsg, GLuint radiance, GLuint lightmap, int parts, const glm::vec3& camera_position,
+    void run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, int parts, const glm::vec3& camera_position,
              const ConeOptions& options, StageTimer* timer = nullptr, const char* stage = "diffuse");
 
     GLuint texel_list() const { return list_.id(); }

@@ -24,14 +24,14 @@ private:
 
 class ScreenVctGi final : public GiSource {
 public:
-    ScreenVctGi(const VoxelGrid& grid, GLuint radiance, const ConeOptions& cones)
+    ScreenVctGi(const VoxelGrid& grid, const RadianceVolume& radiance, const ConeOptions& cones)
         : grid_(grid), radiance_(radiance), cones_(cones) {}
     int mode() const override { return 2; }
     void bind(const Program& program) const override { set_cone_uniforms(program, grid_, cones_, radiance_); }
 
 private:
     VoxelGrid grid_;
-    GLuint radiance_;
+    RadianceVolume radiance_;
     ConeOptions cones_;
 };
 

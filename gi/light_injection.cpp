@@ -1,21 +1,33 @@
 #include "gi/light_injection.h"
 
+#include <algorithm>
+
 namespace lc {
 
 LightInjection::LightInjection(const VoxelGrid& grid)
     : grid_(grid),
       program_({{GL_COMPUTE_SHADER, "inject_light.comp"}}, {LightSet::max_lights_define()}),
+      mip_program_({{GL_COMPUTE_SHADER, "aniso_mip.comp"}}),
       radiance_(Texture::create(GL_TEXTURE_3D)),
       empty_bounce_(Texture::create(GL_TEXTURE_3D)) {
     const int r = grid.resolution;
-    glTextureStorage3D(radiance_.id(), grid.levels(), GL_RGBA16F, r, r, r);
-    glTextureParameteri(radiance_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-    glTextureParameteri(radiance_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(radiance_.id(), GL_TEXTURE_MAX_LEVEL, grid.levels() - 1);
-    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-        glTextureParameteri(radiance_.id(), wrap, GL_CLAMP_TO_BORDER);   // outside the volume: empty
     const float transparent[4] = {0, 0, 0, 0};
-    glTextureParameterfv(radiance_.id(), GL_TEXTURE_BORDER_COLOR, transparent);
+    auto configure = [&](GLuint t, int levels) {
+        glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, levels > 1 ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_MAX_LEVEL, levels - 1);
+        for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            glTextureParameteri(t, wrap, GL_CLAMP_TO_BORDER);   // outside the volume: empty
+        glTextureParameterfv(t, GL_TEXTURE_BORDER_COLOR, transparent);
+    };
+    glTextureStorage3D(radiance_.id(), 1, GL_RGBA16F, r, r, r);
+    configure(radiance_.id(), 1);
+    const int aniso_levels = std::max(grid.levels() - 1, 1);
+    for (Texture& t : aniso_) {
+        t = Texture::create(GL_TEXTURE_3D);
+        glTextureStorage3D(t.id(), aniso_levels, GL_RGBA16F, r / 2, r / 2, r / 2);
+        configure(t.id(), aniso_levels);
+    }
     glTextureStorage3D(empty_bounce_.id(), 1, GL_RGBA16F, 1, 1, 1);
     glClearTexImage(empty_bounce_.id(), 0, GL_RGBA, GL_FLOAT, transparent);
 }
@@ -40,9 +52,32 @@ void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, GLuint
         glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     }
     StageScope stage(timer, "mipmap");
-    // Box-filtered isotropic mips: premultiplied radiance and opacity average
-    // together, which is what front-to-back cone accumulation needs.
-    glGenerateTextureMipmap(radiance_.id());
+    build_mips();
+}
+
+void LightInjection::build_mips() {
+    mip_program_.use();
+    const int levels = std::max(grid_.levels() - 1, 1);
+    for (int level = 0; level < levels; ++level) {
+        const int size = grid_.resolution >> (level + 1);
+        // Level 1 of the volume is built from the isotropic base; each later
+        // level from the same direction's previous one.
+        for (int d = 0; d < 6; ++d) glBindTextureUnit(10 + d, level == 0 ? radiance_.id() : aniso_[d].id());
+        mip_program_.set("u_src_level", level == 0 ? 0 : level - 1);
+        mip_program_.set("u_size", size);
+        for (int d = 0; d < 6; ++d)
+            glBindImageTexture(d, aniso_[d].id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+        const GLuint groups = (size + 3) / 4;
+        glDispatchCompute(groups, groups, groups);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    }
+}
+
+RadianceVolume LightInjection::radiance() const {
+    RadianceVolume v;
+    v.base = radiance_.id();
+    for (int d = 0; d < 6; ++d) v.aniso[d] = aniso_[d].id();
+    return v;
 }
 
 }  // namespace lc

@@ -1,7 +1,7 @@
 // Light injection: fills the radiance volume (RGBA16F, premultiplied
-// radiance + opacity, with a mip chain of VoxelGrid::levels() levels) from
-// the voxels, the lights' shadow maps, emission and bounced light.
-// Redone only when lights or geometry change (or after a bounce).
+// radiance + opacity) from the voxels, the lights' shadow maps, emission and
+// bounced light, then builds its anisotropic mips (VoxelGrid::levels() levels
+// in all). Redone only when lights or geometry change (or after a bounce).
 #pragma once
 
 #include "engine/light_set.h"
@@ -9,6 +9,13 @@
 #include "gi/voxelizer.h"
 
 namespace lc {
+
+// What cone tracing reads: the isotropic level 0 and, for levels 1.., one
+// volume per travel direction (+x, -x, +y, -y, +z, -z).
+struct RadianceVolume {
+    GLuint base = 0;
+    GLuint aniso[6] = {};
+};
 
 class LightInjection {
 public:
@@ -18,13 +25,15 @@ public:
     void run(const Voxelizer& voxels, const LightSet& lights, GLuint bounce, StageTimer* timer = nullptr,
              bool direct = true);
 
-    GLuint radiance() const { return radiance_.id(); }
-    GLuint empty_bounce() const { return empty_bounce_.id(); }
+    RadianceVolume radiance() const;
 
 private:
+    void build_mips();
+
     VoxelGrid grid_;
-    Program program_;
+    Program program_, mip_program_;
     Texture radiance_, empty_bounce_;
+    Texture aniso_[6];
 };
 
 }  // namespace lc

@@ -49,7 +49,7 @@ public:
     GLuint lightmap() const { return lightmap_.id(); }     // RGBA16F, linear filtering
     FloatImage read_lightmap() const;                      // rows bottom-up as in UV space (v = 0 first)
     const VoxelGrid& grid() const { return grid_; }
-    GLuint radiance() const { return injection_.radiance(); }
+    RadianceVolume radiance() const { return injection_.radiance(); }
     const ConeOptions& cones() const { return options_.cones; }
     const TexelGBuffer& tsg() const { return tsg_; }
 

@@ -16,5 +16,5 @@ void main() {
     uint n = u_bounce_accum[i + 3u];
     vec3 mean = n > 0u ? vec3(u_bounce_accum[i], u_bounce_accum[i + 1u], u_bounce_accum[i + 2u]) / (u_scale * float(n))
                        : vec3(0.0);
-    imageStore(u_bounce, v, vec4(mean, 0.0));
+    imageStore(u_bounce, v, vec4(min(mean, vec3(65000.0)), 0.0));
 }

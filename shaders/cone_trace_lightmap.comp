@@ -38,5 +38,8 @@ void main() {
         float roughness = texelFetch(u_tsg_material, t, 0).r;
         value.a = lc_trace_specular(p, n, normalize(u_camera_position - p), roughness);
     }
+    // Saturate rather than overflow RGBA16F (and never store NaN).
+    if (any(isnan(value))) value = vec4(0.0);
+    value = clamp(value, vec4(0.0), vec4(65000.0));
     imageStore(u_lightmap, t, value);
 }

@@ -5,6 +5,8 @@
 #include "common/brdf.glsl"
 #include "common/punctual_light.glsl"
 
+const float LC_HALF_MAX = 65000.0;
+
 #ifndef LC_MAX_LIGHTS
 #define LC_MAX_LIGHTS 16
 #endif
@@ -55,5 +57,6 @@ void main() {
     }
     vec3 radiance = albedo.rgb / LC_PI * irradiance + texelFetch(u_voxel_emission, v, 0).rgb +
                     texelFetch(u_bounce, v, 0).rgb;
-    imageStore(u_radiance, v, vec4(radiance, 1.0));
+    // RGBA16F ends at 65504: clamp so extreme lights saturate instead of turning Inf.
+    imageStore(u_radiance, v, vec4(min(radiance, vec3(LC_HALF_MAX)), 1.0));
 }

@@ -1,7 +1,9 @@
-// Voxel cone tracing through the radiance volume (binding 4): RGB is
-// outgoing radiance premultiplied by opacity, A is opacity; the mip chain
-// stands for the sparse octree of the paper. Used by the lightmap pass and
-// by the per-pixel screen-vct reference, so both trace identical cones.
+// Voxel cone tracing through the radiance volume: RGB is outgoing radiance
+// premultiplied by opacity, A is opacity. Level 0 (binding 4) is isotropic;
+// coarser levels are anisotropic, one volume per travel direction (+x, -x,
+// +y, -y, +z, -z at bindings 14..19, their level 0 = volume level 1): the mip
+// chain stands for the sparse octree of the paper. Used by the lightmap pass
+// and by the per-pixel screen-vct reference, so both trace identical cones.
 #ifndef LC_CONE_TRACE_GLSL
 #define LC_CONE_TRACE_GLSL
 
@@ -10,6 +12,7 @@
 #endif
 
 layout(binding = 4) uniform sampler3D u_radiance;
+layout(binding = 14) uniform sampler3D u_radiance_aniso[6];
 
 uniform vec3 u_grid_origin;      // world position of the volume's min corner
 uniform float u_grid_size;       // world edge length of the cubic volume
@@ -31,6 +34,18 @@ mat3 lc_tangent_frame(vec3 n) {
     return mat3(t, bt, n);
 }
 
+// The volume as seen by a cone travelling along `dir`, at level `lod`.
+vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
+    if (lod <= 0.0) return textureLod(u_radiance, uvw, 0.0);
+    float level = max(lod - 1.0, 0.0);
+    vec3 w = dir * dir;
+    vec4 x = dir.x >= 0.0 ? textureLod(u_radiance_aniso[0], uvw, level) : textureLod(u_radiance_aniso[1], uvw, level);
+    vec4 y = dir.y >= 0.0 ? textureLod(u_radiance_aniso[2], uvw, level) : textureLod(u_radiance_aniso[3], uvw, level);
+    vec4 z = dir.z >= 0.0 ? textureLod(u_radiance_aniso[4], uvw, level) : textureLod(u_radiance_aniso[5], uvw, level);
+    vec4 coarse = w.x * x + w.y * y + w.z * z;
+    return lod < 1.0 ? mix(textureLod(u_radiance, uvw, 0.0), coarse, lod) : coarse;
+}
+
 // Front-to-back accumulation along one cone. Returns premultiplied radiance
 // in rgb and accumulated occlusion in a.
 vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
@@ -42,7 +57,7 @@ vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
         float lod = log2(diameter / u_voxel_size);
         vec3 uvw = (origin + dir * d - u_grid_origin) / u_grid_size;
         if (any(lessThan(uvw, vec3(0.0))) || any(greaterThan(uvw, vec3(1.0)))) break;
-        vec4 s = textureLod(u_radiance, uvw, min(lod, u_max_lod));
+        vec4 s = lc_sample_volume(uvw, min(lod, u_max_lod), dir);
         float step_len = diameter * u_step;
         // Samples overlap when steps are shorter than the footprint: correct
         // opacity for the step length so the result does not depend on u_step.

@@ -1,0 +1,71 @@
+// Bakes a scene's lightmap the way `lightcast bake` does, for GI tests.
+#pragma once
+
+#include "engine/atlas.h"
+#include "engine/gpu_scene.h"
+#include "engine/light_set.h"
+#include "gi/lightmap_baker.h"
+#include "tests/gl_fixture.h"
+
+#include <memory>
+
+namespace lc::test {
+
+struct BakedScene {
+    Scene scene;
+    std::unique_ptr<GpuScene> gpu;
+    std::unique_ptr<LightSet> lights;
+    std::unique_ptr<LightmapBaker> baker;
+    BakeStats stats;
+    FloatImage lightmap;    // RGBA, texel rows in UV order
+    FloatImage positions;   // TSG position + validity, same layout
+};
+
+inline FloatImage read_texture(GLuint texture, int size) {
+    FloatImage img;
+    img.width = img.height = size;
+    img.rgba.resize(static_cast<std::size_t>(size) * size * 4);
+    glGetTextureImage(texture, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(img.rgba.size() * sizeof(float)), img.rgba.data());
+    return img;
+}
+
+inline std::unique_ptr<BakedScene> bake_scene(Scene scene, BakeOptions options) {
+    gl_context();
+    auto b = std::make_unique<BakedScene>();
+    b->scene = std::move(scene);
+    AtlasOptions atlas;
+    atlas.resolution = options.lightmap;
+    atlas_scene(b->scene, atlas);
+    b->gpu = std::make_unique<GpuScene>(b->scene);
+    b->lights = std::make_unique<LightSet>(512);
+    b->lights->update(*b->gpu, b->scene.lights);
+    b->baker = std::make_unique<LightmapBaker>(*b->gpu, *b->lights, options);
+    b->stats = b->baker->bake();
+    b->lightmap = b->baker->read_lightmap();
+    b->positions = read_texture(b->baker->tsg().position(), options.lightmap);
+    return b;
+}
+
+// Mean lightmap RGB over texels whose surface point satisfies `where`.
+template <class Predicate>
+glm::dvec3 mean_irradiance(const BakedScene& b, Predicate where, std::size_t* count = nullptr) {
+    glm::dvec3 sum(0.0);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < b.positions.rgba.size(); i += 4) {
+        if (b.positions.rgba[i + 3] <= 0.0f) continue;
+        const glm::vec3 p(b.positions.rgba[i], b.positions.rgba[i + 1], b.positions.rgba[i + 2]);
+        if (!where(p)) continue;
+        sum += glm::dvec3(b.lightmap.rgba[i], b.lightmap.rgba[i + 1], b.lightmap.rgba[i + 2]);
+        ++n;
+    }
+    if (count) *count = n;
+    return n ? sum / double(n) : sum;
+}
+
+inline std::size_t non_finite_values(const FloatImage& img) {
+    std::size_t n = 0;
+    for (float v : img.rgba) n += !std::isfinite(v);
+    return n;
+}
+
+}  // namespace lc::test

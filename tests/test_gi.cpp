@@ -1,0 +1,229 @@
+// Texture-space voxel cone tracing on hard cases. Each test prints what it
+// measures; thresholds come from physics (energy bounds, zero light where none
+// can arrive), with the slack the voxel approximation needs stated inline.
+#include "engine/camera.h"
+#include "engine/direct_renderer.h"
+#include "engine/mesh_builder.h"
+#include "engine/scene_loader.h"
+#include "gi/gi_sources.h"
+#include "tests/gi_fixture.h"
+#include "tests/image_compare.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <iostream>
+
+using namespace lc;
+
+namespace {
+
+void flip_inward(Mesh& m) {
+    for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+    for (glm::vec3& n : m.normals) n = -n;
+}
+
+Material grey(float albedo) {
+    Material m;
+    m.base_color = glm::vec4(glm::vec3(albedo), 1.0f);
+    return m;
+}
+
+Light point_light(glm::vec3 p, float intensity) {
+    Light l;
+    l.type = LightType::Point;
+    l.position = p;
+    l.intensity = intensity;
+    return l;
+}
+
+// A closed room seen from inside: six inward-facing walls.
+Mesh inward_box(const std::string& name, glm::vec3 lo, glm::vec3 hi, int material) {
+    Mesh m = MeshBuilder(name, material).box(lo, hi, 0.0f, true).build();
+    flip_inward(m);
+    return m;
+}
+
+BakeOptions small_bake(int lightmap = 128, int voxels = 64) {
+    BakeOptions o;
+    o.lightmap = lightmap;
+    o.voxels = voxels;
+    o.camera_position = glm::vec3(0.0f, 1.0f, 3.9f);
+    return o;
+}
+
+Scene scaled(Scene s, float k) {
+    for (Mesh& m : s.meshes)
+        for (glm::vec3& p : m.positions) p *= k;
+    for (Light& l : s.lights) {
+        l.position *= k;
+        l.intensity *= k * k;   // same illuminance at the scaled distances
+    }
+    for (Camera& c : s.cameras) { c.position *= k; c.znear *= k; c.zfar *= k; }
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("Cornell box: colour bleeding, indirect ceiling, lightmap agrees with screen-vct", "[gi]") {
+    auto b = test::bake_scene(load_scene("builtin:cornell"), small_bake(256, 64));
+    CHECK(b->stats.nan_texels == 0);
+    CHECK(b->stats.valid_texels > 10000);
+
+    // Lightmap RGB on the floor next to each wall: the red wall reflects red.
+    const glm::dvec3 near_red = test::mean_irradiance(*b, [](glm::vec3 p) { return p.y < 0.01f && p.x < -0.75f && p.z > 0.2f; });
+    const glm::dvec3 near_green = test::mean_irradiance(*b, [](glm::vec3 p) { return p.y < 0.01f && p.x > 0.75f && p.z > 0.2f; });
+    const double red_ratio = near_red.r / near_red.g, green_ratio = near_green.r / near_green.g;
+    std::cout << "floor near red wall r/g " << red_ratio << ", near green wall r/g " << green_ratio << "\n";
+    CHECK(red_ratio > 1.2 * green_ratio);
+
+    // The spot light cannot reach the ceiling: all its light there is indirect.
+    const glm::dvec3 ceiling = test::mean_irradiance(*b, [](glm::vec3 p) { return p.y > 1.99f && std::abs(p.x) > 0.4f; });
+    std::cout << "ceiling indirect irradiance/pi " << ceiling.g << "\n";
+    CHECK(ceiling.g > 1e-3);
+
+    // The same cones per pixel: the view-dependent reference.
+    const Camera camera = choose_camera(b->scene, {});
+    DirectRenderer renderer(*b->gpu, {512});
+    renderer.set_output(RenderOutput::Indirect);
+    LightmapGi lightmap(b->baker->lightmap());
+    ScreenVctGi screen(b->baker->grid(), b->baker->radiance(), b->baker->cones());
+    const int w = 128, h = 96;
+    renderer.set_gi(&lightmap);
+    const FloatImage from_lightmap = renderer.render(camera, w, h);
+    renderer.set_gi(&screen);
+    const FloatImage per_pixel = renderer.render(camera, w, h);
+    const double s = test::ssim(test::luminance_of(from_lightmap), test::luminance_of(per_pixel), w, h);
+    std::cout << "SSIM(lightmap indirect, screen-vct indirect) = " << s << "\n";
+    // The paper reports > 0.93 on its scenes; the two differ only by texel
+    // quantization and where the specular cone starts, so expect at least that.
+    CHECK(s > 0.93);
+}
+
+TEST_CASE("closed white box: bounces grow towards the geometric-series limit, never past it", "[gi][bounces]") {
+    const float albedo = 0.5f;
+    Scene scene;
+    scene.materials = {grey(albedo)};
+    scene.meshes.push_back(inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
+    scene.lights = {point_light({0.2f, 1.1f, -0.1f}, 2.0f)};
+    std::vector<double> mean;
+    for (int bounces = 1; bounces <= 4; ++bounces) {
+        BakeOptions o = small_bake(128, 32);
+        o.bounces = bounces;
+        auto b = test::bake_scene(scene, o);
+        REQUIRE(b->stats.nan_texels == 0);
+        mean.push_back(test::mean_irradiance(*b, [](glm::vec3) { return true; }).g);
+        std::cout << "bounces " << bounces << ": mean irradiance/pi " << mean.back() << "\n";
+    }
+    // In a closed room every reflected photon lands on a wall again, so each
+    // bounce adds at most `albedo` times the previous one: L_n <= L_1 / (1 - a).
+    const double limit = mean[0] / (1.0 - albedo);
+    std::cout << "geometric-series limit " << limit << "\n";
+    for (std::size_t i = 1; i < mean.size(); ++i) {
+        CHECK(mean[i] > mean[i - 1]);
+        CHECK(mean[i] <= limit * 1.001);
+    }
+    // And the increments shrink geometrically.
+    CHECK(mean[3] - mean[2] < mean[2] - mean[1]);
+    CHECK(mean[2] - mean[1] < mean[1] - mean[0]);
+}
+
+TEST_CASE("light leaking through walls 0.5 to 4 voxels thick", "[gi][leak]") {
+    const int voxels = 64;
+    const glm::vec3 lo(-2, 0, -1), hi(2, 2, 1);
+    const float voxel = fit_voxel_grid(Bounds{lo, hi}, voxels).voxel_size();
+    for (float thickness_voxels : {0.5f, 1.0f, 2.0f, 4.0f}) {
+        const float t = thickness_voxels * voxel;
+        Scene scene;
+        scene.materials = {grey(0.7f)};
+        scene.meshes.push_back(inward_box("rooms", lo, hi, 0));
+        scene.meshes.push_back(MeshBuilder("wall", 0).box({-t / 2, 0, -1}, {t / 2, 2, 1}, 0.0f, false).build());
+        scene.lights = {point_light({-1.0f, 1.0f, 0.0f}, 4.0f)};
+        auto b = test::bake_scene(scene, small_bake(128, voxels));
+        REQUIRE(b->stats.nan_texels == 0);
+        const float edge = t * 0.49f;
+        const double lit = test::mean_irradiance(*b, [&](glm::vec3 p) { return p.x < -edge; }).g;
+        const double dark = test::mean_irradiance(*b, [&](glm::vec3 p) { return p.x > edge; }).g;
+        const double leak = dark / lit;
+        std::cout << "wall " << thickness_voxels << " voxels: lit room " << lit << ", dark room " << dark
+                  << ", leak ratio " << leak << "\n";
+        CHECK(lit > 0.0);
+        // No light can reach the dark room: anything there leaked. From two
+        // voxels up the wall fills whole voxels on both sides, so allow 2 %.
+        if (thickness_voxels >= 2.0f) CHECK(leak < 0.02);
+    }
+}
+
+TEST_CASE("no NaN or Inf texels on hard cases", "[gi][stability]") {
+    const Scene cornell = load_scene("builtin:cornell");
+    struct Case {
+        const char* name;
+        Scene scene;
+    };
+    std::vector<Case> cases;
+    cases.push_back({"scale 1e-3", scaled(cornell, 1e-3f)});
+    cases.push_back({"scale 1e4", scaled(cornell, 1e4f)});
+    {
+        Scene s = cornell;   // a point light inside the tall block
+        s.lights = {point_light({-0.4f, 0.6f, -0.3f}, 10.0f)};
+        cases.push_back({"light inside geometry", s});
+    }
+    {
+        Scene s = cornell;   // sun skimming the floor
+        Light sun;
+        sun.type = LightType::Directional;
+        sun.direction = glm::normalize(glm::vec3(1.0f, -0.002f, 0.0f));
+        sun.intensity = 5.0f;
+        s.lights = {sun};
+        cases.push_back({"grazing light", s});
+    }
+    {
+        Scene s = cornell;
+        for (Material& m : s.materials) { m.base_color = glm::vec4(0, 0, 0, 1); m.emissive = glm::vec3(0); }
+        cases.push_back({"zero albedo", s});
+    }
+    {
+        Scene s = cornell;
+        s.lights[0].intensity = 1e9f;
+        cases.push_back({"very bright light", s});
+    }
+    for (Case& c : cases) {
+        BakeOptions o = small_bake(64, 32);
+        o.camera_position = c.scene.cameras[0].position;
+        o.bounces = 2;
+        auto b = test::bake_scene(c.scene, o);
+        const std::size_t bad = test::non_finite_values(b->lightmap);
+        double peak = 0.0;
+        for (float v : b->lightmap.rgba) peak = std::max(peak, double(v));
+        std::cout << c.name << ": " << bad << " non-finite values, peak " << peak << "\n";
+        CHECK(b->stats.nan_texels == 0);
+        CHECK(bad == 0);
+    }
+}
+
+TEST_CASE("two bakes give bit-identical lightmaps", "[gi][determinism]") {
+    BakeOptions o = small_bake(128, 32);
+    o.bounces = 2;
+    auto a = test::bake_scene(load_scene("builtin:cornell"), o);
+    auto b = test::bake_scene(load_scene("builtin:cornell"), o);
+    REQUIRE(a->lightmap.rgba.size() == b->lightmap.rgba.size());
+    CHECK(std::memcmp(a->lightmap.rgba.data(), b->lightmap.rgba.data(), a->lightmap.rgba.size() * sizeof(float)) == 0);
+}
+
+TEST_CASE("diffuse cones tile the hemisphere with equal solid angle", "[gi]") {
+    for (int n : {1, 4, 6, 9, 16}) {
+        const std::vector<glm::vec4> cones = diffuse_cone_set(n);
+        REQUIRE(cones.size() == std::size_t(n));
+        double solid_angle = 0.0;
+        for (const glm::vec4& c : cones) {
+            CHECK(glm::length(glm::vec3(c)) == Approx(1.0f));
+            CHECK(c.z > 0.0f);
+            solid_angle += c.w;
+        }
+        CHECK(solid_angle == Approx(2.0 * 3.14159265));
+    }
+    ConeOptions six;
+    // 6 cones: each cap covers 1/6 of the hemisphere, 1 - cos(half) = 1/6.
+    CHECK(std::cos(std::atan(diffuse_cone_tan(six))) == Approx(5.0 / 6.0));
+    CHECK_THROWS(diffuse_cone_set(0));
+}
