@@ -46,7 +46,8 @@ bool ArgParser::parse(int argc, char** argv, int first) {
         if (inline_value) value = *inline_value;
         else if (i + 1 < argc) value = argv[++i];
         else throw UsageError(arg + " needs a value " + spec->metavar);
-        if (!spec->repeatable && values_.count(arg)) throw UsageError(arg + " given twice");
+        // A flag given again overrides the earlier value (scripts/run relies on it).
+        if (!spec->repeatable) values_[arg].clear();
         values_[arg].push_back(value);
     }
     return true;
