@@ -6,6 +6,9 @@ add_library(lc_gi STATIC
   cone_tracer.cpp
   dilation.cpp
   bounce.cpp
+  dead_reckoning.cpp
+  update_scheduler.cpp
+  vrlm_marker.cpp
   lightmap_baker.cpp
   gi_sources.cpp
 )

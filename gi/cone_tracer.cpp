@@ -43,6 +43,10 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     for (int d = 0; d < 6; ++d) glBindTextureUnit(14 + d, radiance.aniso[d]);
 }
 
+namespace {
+constexpr GLuint kListHeaderWords = 8;   // shaders/gi/texel_list.glsl
+}  // namespace
+
 ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
     : resolution_(resolution),
       grid_(grid),
@@ -50,35 +54,34 @@ ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
       trace_program_({{GL_COMPUTE_SHADER, "cone_trace_lightmap.comp"}}),
       list_(Buffer::create()),
       buried_(Texture::create(GL_TEXTURE_2D)) {
-    const GLsizeiptr bytes = (4 + static_cast<GLsizeiptr>(resolution) * resolution) * sizeof(GLuint);
+    const GLsizeiptr bytes = (kListHeaderWords + static_cast<GLsizeiptr>(resolution) * resolution) * sizeof(GLuint);
     glNamedBufferStorage(list_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glTextureStorage2D(buried_.id(), 1, GL_R8, resolution, resolution);
     const float zero[4] = {0, 0, 0, 0};
     glClearTexImage(buried_.id(), 0, GL_RED, GL_FLOAT, zero);
 }
 
-void ConeTracer::list_valid_texels(const TexelGBuffer& tsg, StageTimer* timer) {
+void ConeTracer::list_marked(GLuint markmap, StageTimer* timer) {
     StageScope stage(timer, "list");
-    const GLuint header[4] = {0, 1, 1, 0};   // dispatch x, y, z; count
+    const GLuint header[kListHeaderWords] = {0, 1, 1, 0, 0, 0, 0, 0};   // dispatch x, y, z; counts
     glNamedBufferSubData(list_.id(), 0, sizeof(header), header);
     list_program_.use();
     list_program_.set("u_resolution", resolution_);
-    list_program_.set("u_group_size", 64);
-    tsg.bind();
+    glBindImageTexture(0, markmap, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
     const GLuint groups = (resolution_ + 7) / 8;
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
 }
 
-std::size_t ConeTracer::listed_texels() const {
-    GLuint count = 0;
-    glGetNamedBufferSubData(list_.id(), 3 * sizeof(GLuint), sizeof(GLuint), &count);
-    return count;
+ConeTracer::Counts ConeTracer::listed() const {
+    GLuint header[kListHeaderWords] = {};
+    glGetNamedBufferSubData(list_.id(), 0, sizeof(header), header);
+    return {header[3], header[4], header[5]};
 }
 
-void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, int parts,
-                     const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer,
+void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, GLuint stale,
+                     int parts, const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer,
                      const char* stage_name) {
     StageScope stage(timer, stage_name);
     trace_program_.use();
@@ -89,6 +92,7 @@ void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GL
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
     glBindImageTexture(0, lightmap, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
     glBindImageTexture(1, buried_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8);
+    glBindImageTexture(2, stale, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8UI);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, list_.id());
     glDispatchComputeIndirect(0);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);

@@ -38,13 +38,19 @@ class ConeTracer {
 public:
     ConeTracer(int resolution, const VoxelGrid& grid);
 
-    // Lists every valid TSG texel (the scene-load strategy).
-    void list_valid_texels(const TexelGBuffer& tsg, StageTimer* timer = nullptr);
-    std::size_t listed_texels() const;   // reads back the count
+    // Lists the texels the Markmap (R8UI, gi/vrlm_marker.h) marks.
+    void list_marked(GLuint markmap, StageTimer* timer = nullptr);
 
-    // Traces `parts` for the listed texels into `lightmap` (RGBA16F).
-    void run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, int parts, const glm::vec3& camera_position,
-             const ConeOptions& options, StageTimer* timer = nullptr, const char* stage = "diffuse");
+    struct Counts {
+        std::size_t texels = 0, diffuse = 0, specular = 0;
+    };
+    Counts listed() const;   // reads back the list header
+
+    // Computes `parts` of the listed texels that need them into `lightmap`
+    // (RGBA16F); clears `stale` (R8UI) where diffuse was computed.
+    void run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, GLuint stale, int parts,
+             const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer = nullptr,
+             const char* stage = "diffuse");
 
     GLuint texel_list() const { return list_.id(); }
     GLuint buried() const { return buried_.id(); }   // R8: 1 where every cone starts inside geometry

@@ -16,55 +16,65 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
       tracer_(options.lightmap, grid_),
       bounce_(grid_),
       dilation_(options.lightmap),
-      lightmap_(Texture::create(GL_TEXTURE_2D)) {
+      marker_(options.lightmap, options.marker),
+      lightmap_(Texture::create(GL_TEXTURE_2D)),
+      stale_(Texture::create(GL_TEXTURE_2D)) {
     if (options.bounces < 1 || options.bounces > 16) throw std::invalid_argument("bounces must be in [1, 16]");
     glTextureStorage2D(lightmap_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearTexImage(lightmap_.id(), 0, GL_RGBA, GL_FLOAT, zero);
+    glTextureStorage2D(stale_.id(), 1, GL_R8UI, options.lightmap, options.lightmap);
+    const GLuint one = 1;
+    glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);
+}
+
+void LightmapBaker::prepare_geometry(StageTimer* timer) {
+    tsg_.run(scene_, timer);
+    voxelizer_.run(scene_, timer);
+    geometry_ready_ = true;
+}
+
+void LightmapBaker::inject(StageTimer* timer) { injection_.run(voxelizer_, lights_, 0, timer); }
+
+void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, StageTimer* timer) {
+    tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kDiffuse, camera_position, options_.cones,
+                timer, "diffuse");
+    // Bounces splat the whole lightmap into the voxels: only when every texel
+    // was just traced (a partial list would bounce a partial lightmap).
+    for (int b = 1; all_texels && b < options_.bounces; ++b) {
+        bounce_.run(tsg_, tracer_, lightmap_.id(), timer);
+        injection_.run(voxelizer_, lights_, bounce_.bounce_volume(), timer);
+        tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kDiffuse, camera_position,
+                    options_.cones, timer, "diffuse");
+    }
+    tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kSpecular, camera_position, options_.cones,
+                timer, "specular");
+    dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, timer);
 }
 
 BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float)>& progress) {
     StageTimer timer;
-    const int steps = 6 + 3 * (options_.bounces - 1);
-    int done = 0;
-    auto report = [&](const char* stage) {
-        if (progress) progress(stage, float(done) / steps);
-        ++done;
-    };
-    const float zero[4] = {0, 0, 0, 0};
-    glClearTexImage(lightmap_.id(), 0, GL_RGBA, GL_FLOAT, zero);
-
-    report("tsg");
-    tsg_.run(scene_, &timer);
-    report("voxelize");
-    voxelizer_.run(scene_, &timer);
-    report("inject");
-    injection_.run(voxelizer_, lights_, 0, &timer);
-    tracer_.list_valid_texels(tsg_, &timer);
-    report("diffuse");
-    tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), kDiffuse, options_.camera_position, options_.cones,
-                &timer, "diffuse");
-    for (int b = 1; b < options_.bounces; ++b) {
-        report("bounce");
-        bounce_.run(tsg_, tracer_, lightmap_.id(), &timer);
-        report("inject");
-        injection_.run(voxelizer_, lights_, bounce_.bounce_volume(), &timer);
-        report("diffuse");
-        tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), kDiffuse, options_.camera_position, options_.cones,
-                    &timer, "diffuse");
-    }
-    report("specular");
-    tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), kSpecular, options_.camera_position, options_.cones,
-                &timer, "specular");
-    report("dilate");
-    dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, &timer);
-    if (progress) progress("done", 1.0f);
+    auto report = [&](const char* stage, float done) { if (progress) progress(stage, done); };
+    report("geometry", 0.0f);
+    prepare_geometry(&timer);
+    report("inject", 0.2f);
+    inject(&timer);
+    FramePlan all;
+    all.strategy = Strategy::Full;
+    all.trace_all = true;
+    marker_.run(scene_, tsg_, all, {}, stale_.id(), &timer);
+    tracer_.list_marked(marker_.markmap(), &timer);
+    report("trace", 0.3f);
+    trace_listed(options_.camera_position, true, &timer);
+    report("done", 1.0f);
 
     BakeStats stats;
     stats.lightmap = options_.lightmap;
-    stats.valid_texels = tracer_.listed_texels();
+    stats.valid_texels = tracer_.listed().texels;
     stats.voxel_resolution = grid_.resolution;
     stats.filled_voxels = voxelizer_.count_filled();
     stats.bounces = options_.bounces;
@@ -72,6 +82,49 @@ BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float
     for (float v : lm.rgba) stats.nan_texels += !std::isfinite(v);
     stats.stages = timer.totals();
     return stats;
+}
+
+FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras) {
+    StageTimer timer;
+    FrameStats stats;
+    stats.strategy = plan.strategy;
+    if (plan.strategy == Strategy::Idle) return stats;   // nothing changed: no GI work at all
+    if (plan.strategy == Strategy::Full || !geometry_ready_) prepare_geometry(&timer);
+    // With several bounces a light change alters every texel's bounced light,
+    // so it is recomputed as a whole (the partial update is exact for one bounce).
+    FramePlan p = plan;
+    if (p.strategy == Strategy::LightChange && options_.bounces > 1) {
+        p.trace_all = true;
+        p.stale_all = false;
+    }
+    if (p.reinject) inject(&timer);
+    if (p.stale_all) {
+        const GLuint one = 1;
+        glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);
+    }
+    marker_.run(scene_, tsg_, p, cameras, stale_.id(), &timer);
+    tracer_.list_marked(marker_.markmap(), &timer);
+    const ConeTracer::Counts counts = tracer_.listed();
+    stats.marked = counts.texels;
+    stats.marked_diffuse = counts.diffuse;
+    stats.marked_specular = counts.specular;
+    if (counts.texels > 0) {
+        const glm::vec3 eye = cameras.empty() ? options_.camera_position : cameras.front().position;
+        trace_listed(eye, p.trace_all, &timer);
+    }
+    stats.stages = timer.totals();
+    return stats;
+}
+
+std::size_t LightmapBaker::count_stale() const {
+    std::vector<std::uint8_t> stale(static_cast<std::size_t>(options_.lightmap) * options_.lightmap);
+    std::vector<float> pos(stale.size() * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, static_cast<GLsizei>(stale.size()), stale.data());
+    glGetTextureImage(tsg_.position(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(pos.size() * sizeof(float)), pos.data());
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < stale.size(); ++i) n += stale[i] && pos[i * 4 + 3] > 0.0f;
+    return n;
 }
 
 FloatImage LightmapBaker::read_lightmap() const {

@@ -1,7 +1,8 @@
-// The whole lightmap at once (the paper's "scene load" strategy): TSG,
-// voxelization, light injection, mips, cone tracing of every valid texel,
-// optional extra bounces, dilation. The passes are separate objects so the
-// update scheduler can rerun any of them over a subset of texels.
+// The lightmap pipeline: TSG, voxelization, light injection, anisotropic
+// mips, VRLM marking, cone tracing of the marked texels, extra bounces,
+// dilation. bake() computes the whole lightmap (the paper's "scene load"
+// strategy); run_frame() carries out one frame's FramePlan from the
+// UpdateScheduler, so a frame's cost follows what it marks.
 #pragma once
 
 #include "engine/gpu_scene.h"
@@ -13,7 +14,9 @@
 #include "gi/dilation.h"
 #include "gi/light_injection.h"
 #include "gi/texel_gbuffer.h"
+#include "gi/update_scheduler.h"
 #include "gi/voxelizer.h"
+#include "gi/vrlm_marker.h"
 
 #include <functional>
 #include <memory>
@@ -26,7 +29,8 @@ struct BakeOptions {
     int bounces = 1;              // 1 = the paper's single bounce; each extra one re-injects the lightmap
     int dilate = 4;               // dilation steps (>= the atlas padding)
     ConeOptions cones;
-    glm::vec3 camera_position{0.0f};   // view point for the specular part (A)
+    MarkerOptions marker;
+    glm::vec3 camera_position{0.0f};   // view point for the specular part (A) of bake()
 };
 
 struct BakeStats {
@@ -39,21 +43,42 @@ struct BakeStats {
     std::map<std::string, StageTime> stages;
 };
 
+// What one run_frame() did.
+struct FrameStats {
+    Strategy strategy = Strategy::Idle;
+    std::size_t marked = 0, marked_diffuse = 0, marked_specular = 0;
+    std::map<std::string, StageTime> stages;
+};
+
 class LightmapBaker {
 public:
     LightmapBaker(const GpuScene& scene, const LightSet& lights, const BakeOptions& options);
 
-    // Runs every pass; `progress` (may be empty) hears each stage.
+    // Runs every pass over every valid texel; `progress` (may be empty) hears each stage.
     BakeStats bake(const std::function<void(const std::string&, float)>& progress = {});
 
+    // One frame: `cameras` are the current pose and the predicted ones; the
+    // specular part is computed for cameras[0]. The TSG and voxels must exist
+    // (a Full plan, or bake(), makes them).
+    FrameStats run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras);
+
     GLuint lightmap() const { return lightmap_.id(); }     // RGBA16F, linear filtering
-    FloatImage read_lightmap() const;                      // rows bottom-up as in UV space (v = 0 first)
+    FloatImage read_lightmap() const;                      // rows in UV order (v = 0 first)
     const VoxelGrid& grid() const { return grid_; }
     RadianceVolume radiance() const { return injection_.radiance(); }
     const ConeOptions& cones() const { return options_.cones; }
     const TexelGBuffer& tsg() const { return tsg_; }
+    const VrlmMarker& marker() const { return marker_; }
+    std::size_t count_stale() const;                       // reads back (tests, reports)
+
+    // Light injection and mips for the LightSet's current lights (used by
+    // the Cloud Baking baseline, which re-injects but traces per pixel).
+    void inject(StageTimer* timer);
 
 private:
+    void prepare_geometry(StageTimer* timer);
+    void trace_listed(const glm::vec3& camera_position, bool all_texels, StageTimer* timer);
+
     const GpuScene& scene_;
     const LightSet& lights_;
     BakeOptions options_;
@@ -64,7 +89,9 @@ private:
     ConeTracer tracer_;
     BounceSplat bounce_;
     Dilation dilation_;
-    Texture lightmap_;
+    VrlmMarker marker_;
+    Texture lightmap_, stale_;
+    bool geometry_ready_ = false;
 };
 
 }  // namespace lc

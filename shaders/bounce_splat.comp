@@ -3,11 +3,8 @@
 // sums (fixed point, u_scale units per radiance unit) keep it deterministic.
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 1) readonly buffer TexelList {
-    uint u_dispatch[3];
-    uint u_count;
-    uint u_texels[];
-};
+#define LC_TEXEL_LIST_ACCESS readonly
+#include "gi/texel_list.glsl"
 layout(std430, binding = 2) buffer BounceAccum {
     uint u_bounce_accum[];   // 4 per voxel: r, g, b, texel count
 };
@@ -28,7 +25,7 @@ uniform float u_scale;
 void main() {
     uint index = gl_GlobalInvocationID.x;
     if (index >= u_count) return;
-    ivec2 t = ivec2(u_texels[index] & 0xffffu, u_texels[index] >> 16);
+    ivec2 t = lc_texel_of(u_texels[index]);
     vec3 value = texelFetch(u_tsg_albedo, t, 0).rgb * max(texelFetch(u_lightmap, t, 0).rgb, vec3(0.0));
     if (any(isnan(value)) || any(isinf(value))) value = vec3(0.0);
     if (u_find_max == 1) {

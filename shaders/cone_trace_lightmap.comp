@@ -7,34 +7,36 @@
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 1) readonly buffer TexelList {
-    uint u_dispatch[3];
-    uint u_count;
-    uint u_texels[];
-};
+#define LC_TEXEL_LIST_ACCESS readonly
+#include "gi/texel_list.glsl"
 
 layout(binding = 5) uniform sampler2D u_tsg_position;
 layout(binding = 6) uniform sampler2D u_tsg_normal;
 layout(binding = 8) uniform sampler2D u_tsg_material;
 layout(rgba16f, binding = 0) uniform image2D u_lightmap;
 layout(r8, binding = 1) uniform writeonly image2D u_buried;
+layout(r8ui, binding = 2) uniform writeonly uimage2D u_stale;   // cleared where diffuse is computed
 
-uniform int u_parts;
+uniform int u_parts;   // which parts this dispatch computes (each entry says which it needs)
 uniform vec3 u_camera_position;
 
 void main() {
     uint index = gl_GlobalInvocationID.x;
     if (index >= u_count) return;
-    ivec2 t = ivec2(u_texels[index] & 0xffffu, u_texels[index] >> 16);
+    uint entry = u_texels[index];
+    ivec2 t = lc_texel_of(entry);
+    int parts = int(lc_parts_of(entry)) & u_parts;
+    if (parts == 0) return;
     vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
     vec3 n = normalize(texelFetch(u_tsg_normal, t, 0).xyz);
     vec4 value = imageLoad(u_lightmap, t);
-    if ((u_parts & 1) != 0) {
+    if ((parts & 1) != 0) {
         float buried;
         value.rgb = lc_trace_diffuse(p, n, buried);
         imageStore(u_buried, t, vec4(buried > 0.9 ? 1.0 : 0.0));
+        imageStore(u_stale, t, uvec4(0u));
     }
-    if ((u_parts & 2) != 0) {
+    if ((parts & 2) != 0) {
         float roughness = texelFetch(u_tsg_material, t, 0).r;
         value.a = lc_trace_specular(p, n, normalize(u_camera_position - p), roughness);
     }

@@ -1,0 +1,123 @@
+#include "gi/vrlm_marker.h"
+
+#include "engine/camera.h"
+#include "engine/gl_state.h"
+
+#include <cmath>
+
+namespace lc {
+
+Camera camera_of_pose(const CameraPose& pose, const Scene& scene) {
+    Camera c;
+    c.position = pose.position;
+    c.forward = glm::normalize(pose.forward());
+    c.up = glm::normalize(pose.up());
+    c.yfov = pose.yfov;
+    c.znear = 0.0f;
+    c.zfar = 0.0f;
+    CameraChoice keep;
+    // choose_camera fits the clip planes; feed it the pose as a look-at.
+    keep.look_at = std::make_pair(c.position, c.position + c.forward);
+    keep.yfov_degrees = glm::degrees(pose.yfov);
+    Camera fitted = choose_camera(scene, keep);
+    fitted.up = c.up;   // keep the roll of the pose
+    return fitted;
+}
+
+VrlmMarker::VrlmMarker(int lightmap_resolution, const MarkerOptions& options)
+    : resolution_(lightmap_resolution),
+      options_(options),
+      depth_program_({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "depth_only.frag"}}),
+      mark_program_({{GL_COMPUTE_SHADER, "vrlm_mark.comp"}}),
+      fbo_(Framebuffer::create()),
+      markmap_(Texture::create(GL_TEXTURE_2D)) {
+    glTextureStorage2D(markmap_.id(), 1, GL_R8UI, resolution_, resolution_);
+    const GLuint zero = 0;
+    glClearTexImage(markmap_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, &zero);
+}
+
+void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras) {
+    const float aspect = cameras.front().aspect;
+    const int width = options_.depth_width;
+    const int height = std::max(1, static_cast<int>(std::lround(width / aspect)));
+    if (height != depth_height_ || !depth_maps_) {
+        depth_maps_ = Texture::create(GL_TEXTURE_2D_ARRAY);
+        glTextureStorage3D(depth_maps_.id(), 1, GL_DEPTH_COMPONENT32F, width, height, 3);
+        glTextureParameteri(depth_maps_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(depth_maps_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTextureParameteri(depth_maps_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(depth_maps_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        depth_height_ = height;
+    }
+    ScopedGlState saved;
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+    glNamedFramebufferDrawBuffer(fbo_.id(), GL_NONE);
+    glViewport(0, 0, width, height);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_CULL_FACE);
+    depth_program_.use();
+    scene.bind();
+    view_proj_.clear();
+    near_far_.clear();
+    const Scene& s = scene.scene();
+    for (std::size_t i = 0; i < cameras.size(); ++i) {
+        const Camera c = camera_of_pose(cameras[i], s);
+        const glm::mat4 vp = projection_matrix(c, cameras[i].aspect) * view_matrix(c);
+        view_proj_.push_back(vp);
+        near_far_.emplace_back(c.znear, c.zfar);
+        glNamedFramebufferTextureLayer(fbo_.id(), GL_DEPTH_ATTACHMENT, depth_maps_.id(), 0, static_cast<GLint>(i));
+        glClear(GL_DEPTH_BUFFER_BIT);
+        depth_program_.set("u_view_proj", vp);
+        for (const GpuDraw& d : scene.draws()) {
+            const Material& m = s.materials[d.material];
+            depth_program_.set("u_base_color", m.base_color);
+            depth_program_.set("u_alpha_mask", m.alpha_mode == AlphaMode::Opaque ? 0 : 1);
+            depth_program_.set("u_alpha_cutoff", m.alpha_mode == AlphaMode::Mask ? m.alpha_cutoff : 0.5f);
+            glBindTextureUnit(0, scene.base_color_texture(m));
+            scene.draw(d);
+        }
+    }
+}
+
+void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const FramePlan& plan,
+                     const std::vector<CameraPose>& cameras, GLuint stale, StageTimer* timer) {
+    StageScope stage(timer, "mark");
+    const bool use_cameras = plan.mark_visible && !cameras.empty();
+    if (use_cameras) render_depth_maps(scene, std::vector<CameraPose>(cameras.begin(), cameras.begin() + std::min<std::size_t>(3, cameras.size())));
+    mark_program_.use();
+    mark_program_.set("u_resolution", resolution_);
+    mark_program_.set("u_camera_count", use_cameras ? static_cast<int>(view_proj_.size()) : 0);
+    if (use_cameras) {
+        glProgramUniformMatrix4fv(mark_program_.id(), mark_program_.location("u_view_proj"),
+                                  static_cast<GLsizei>(view_proj_.size()), GL_FALSE, &view_proj_[0][0][0]);
+        glProgramUniform2fv(mark_program_.id(), mark_program_.location("u_near_far"),
+                            static_cast<GLsizei>(near_far_.size()), &near_far_[0][0]);
+        glBindTextureUnit(20, depth_maps_.id());
+        const float bias = options_.depth_bias > 0.0f ? options_.depth_bias : 0.002f * scene.scene().bounds().radius();
+        mark_program_.set("u_depth_bias", bias);
+        // One depth-map pixel covers 2 tan(fov/2) d / height of surface.
+        mark_program_.set("u_depth_slope", options_.depth_pixels * 2.0f * std::tan(cameras.front().yfov * 0.5f) /
+                                               static_cast<float>(depth_height_));
+    }
+    mark_program_.set("u_all", plan.trace_all ? 1 : 0);
+    mark_program_.set("u_visible_diffuse", plan.visible_diffuse ? 1 : 0);
+    mark_program_.set("u_visible_specular", plan.visible_specular ? 1 : 0);
+    glProgramUniform2i(mark_program_.id(), mark_program_.location("u_fill_rows"), plan.fill_row_begin, plan.fill_row_end);
+    tsg.bind();
+    glBindImageTexture(0, markmap_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8UI);
+    glBindImageTexture(1, stale, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
+    const GLuint groups = (resolution_ + 7) / 8;
+    glDispatchCompute(groups, groups, 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+}
+
+std::vector<std::uint8_t> VrlmMarker::read_markmap() const {
+    std::vector<std::uint8_t> out(static_cast<std::size_t>(resolution_) * resolution_);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(markmap_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, static_cast<GLsizei>(out.size()), out.data());
+    return out;
+}
+
+}  // namespace lc

@@ -1,0 +1,54 @@
+// VRLM marking (view-restricted lightmap marking): renders a depth map for
+// the current camera and the two predicted ones, then writes the Markmap:
+// an R8UI texture over the lightmap, bit 0 = needs specular, bit 1 = needs
+// diffuse. Which bits a visible texel gets is the scheduler's FramePlan.
+#pragma once
+
+#include "engine/gl_objects.h"
+#include "engine/gpu_scene.h"
+#include "engine/shader.h"
+#include "engine/stage_timer.h"
+#include "gi/dead_reckoning.h"
+#include "gi/texel_gbuffer.h"
+#include "gi/update_scheduler.h"
+
+#include <vector>
+
+namespace lc {
+
+constexpr std::uint8_t kMarkSpecular = 1, kMarkDiffuse = 2;
+
+struct MarkerOptions {
+    int depth_width = 320;       // depth map size per camera (aspect follows the camera)
+    float depth_bias = 0.0f;     // world units added to the threshold; 0 = 0.2 % of the scene radius
+    float depth_pixels = 3.0f;   // threshold slope in depth-map pixels of surface at the texel's distance
+};
+
+class VrlmMarker {
+public:
+    VrlmMarker(int lightmap_resolution, const MarkerOptions& options = {});
+
+    // Marks for `plan`. `cameras` (1 to 3 poses) are used when plan.mark_visible.
+    void run(const GpuScene& scene, const TexelGBuffer& tsg, const FramePlan& plan,
+             const std::vector<CameraPose>& cameras, GLuint stale, StageTimer* timer = nullptr);
+
+    GLuint markmap() const { return markmap_.id(); }   // R8UI
+    std::vector<std::uint8_t> read_markmap() const;
+
+private:
+    void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras);
+
+    int resolution_;
+    MarkerOptions options_;
+    Program depth_program_, mark_program_;
+    Framebuffer fbo_;
+    Texture depth_maps_, markmap_;
+    int depth_height_ = 0;
+    std::vector<glm::mat4> view_proj_;
+    std::vector<glm::vec2> near_far_;
+};
+
+// The camera of a pose, with near/far fitted to the scene.
+Camera camera_of_pose(const CameraPose& pose, const Scene& scene);
+
+}  // namespace lc
