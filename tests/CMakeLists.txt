@@ -6,6 +6,7 @@ add_executable(lc_tests
   test_render.cpp
   test_gltf_writer.cpp
   test_gi.cpp
+  test_vrlm.cpp
 )
 target_link_libraries(lc_tests PRIVATE lc_gi Catch2::Catch2)
 target_compile_definitions(lc_tests PRIVATE LIGHTCAST_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
