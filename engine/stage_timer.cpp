@@ -1,8 +1,16 @@
 #include "engine/stage_timer.h"
 
 #include <stdexcept>
+#include <string>
 
 namespace lc {
+
+StageTimer::StageTimer() {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string name = renderer ? renderer : "";
+    software_ = name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
+                name.find("SwiftShader") != std::string::npos;
+}
 
 StageTimer::~StageTimer() {
     for (const Pending& p : pending_) {
@@ -34,8 +42,13 @@ GLuint StageTimer::take_query() {
 void StageTimer::end() {
     const GLuint end_query = take_query();
     glQueryCounter(end_query, GL_TIMESTAMP);
+    // Wait for the stage: drivers that defer rasterization (llvmpipe bins
+    // draws until a flush) would otherwise bill it to a later stage.
+    glFinish();
     StageTime& t = totals_[current_];
-    t.cpu_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
+    const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
+    t.cpu_ms += wall;
+    if (software_) t.gpu_ms += wall;
     t.runs += 1;
     pending_.push_back({current_, current_query_, end_query});
     current_.clear();
@@ -46,7 +59,7 @@ const std::map<std::string, StageTime>& StageTimer::totals() {
         GLuint64 t0 = 0, t1 = 0;
         glGetQueryObjectui64v(p.begin, GL_QUERY_RESULT, &t0);
         glGetQueryObjectui64v(p.end, GL_QUERY_RESULT, &t1);
-        totals_[p.stage].gpu_ms += t1 > t0 ? (t1 - t0) * 1e-6 : 0.0;
+        if (!software_) totals_[p.stage].gpu_ms += t1 > t0 ? (t1 - t0) * 1e-6 : 0.0;
         free_queries_.push_back(p.begin);
         free_queries_.push_back(p.end);
     }

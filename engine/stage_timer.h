@@ -1,6 +1,9 @@
-// Per-stage CPU and GPU timings. CPU time is the wall time the stage's code
-// ran on the CPU (submission, plus readbacks it waits for); GPU time is the
-// difference of two GL_TIMESTAMP queries around the stage's GL work.
+// Per-stage CPU and GPU timings. CPU time is the wall time the stage
+// took, waiting for its GL work included (each stage ends with glFinish, so
+// no stage's work is billed to the next); GPU time is the difference of two
+// GL_TIMESTAMP queries around the stage's GL work. On software renderers
+// (llvmpipe) the "GPU" is the CPU and timestamps miss deferred rasterization,
+// so there GPU time is the stage's wall time too.
 #pragma once
 
 #include "engine/gl_objects.h"
@@ -20,7 +23,7 @@ struct StageTime {
 
 class StageTimer {
 public:
-    StageTimer() = default;
+    StageTimer();
     StageTimer(const StageTimer&) = delete;
     StageTimer& operator=(const StageTimer&) = delete;
     ~StageTimer();
@@ -44,6 +47,7 @@ private:
     std::string current_;
     GLuint current_query_ = 0;
     GLuint take_query();
+    bool software_ = false;
     std::chrono::steady_clock::time_point started_;
 };
 

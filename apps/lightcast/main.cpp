@@ -22,6 +22,8 @@ constexpr const char* kHelp =
     "  render   render a scene (direct light + optional GI) to PNG or EXR (native reference client)\n"
     "  atlas    build the lightmap atlas (TEXCOORD_1) and write the scene as glTF\n"
     "  bake     compute the whole lightmap (voxel cone tracing in texture space) to EXR\n"
+    "  session  run a scripted session frame by frame (VRLM or the Cloud Baking baseline)\n"
+    "  bench    benchmarks: 'bench vrlm' compares VRLM with Cloud Baking (paper figures 10, 11)\n"
     "\n"
     "Run 'lightcast COMMAND --help' for the options of a command.\n"
     "Environment: LIGHTCAST_LOG=error|warn|info|debug, LIGHTCAST_SHADER_DIR=<shaders folder>.\n";
@@ -31,7 +33,8 @@ struct Command {
     int (*run)(int, char**);
 };
 
-constexpr Command kCommands[] = {{"render", lc::run_render}, {"atlas", lc::run_atlas}, {"bake", lc::run_bake}};
+constexpr Command kCommands[] = {{"render", lc::run_render}, {"atlas", lc::run_atlas}, {"bake", lc::run_bake},
+                               {"session", lc::run_session_command}, {"bench", lc::run_bench}};
 
 }  // namespace
 
