@@ -7,8 +7,9 @@ add_executable(lc_tests
   test_gltf_writer.cpp
   test_gi.cpp
   test_vrlm.cpp
+  test_session.cpp
 )
-target_link_libraries(lc_tests PRIVATE lc_gi Catch2::Catch2)
+target_link_libraries(lc_tests PRIVATE lc_cli Catch2::Catch2)
 target_compile_definitions(lc_tests PRIVATE LIGHTCAST_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 # Headless GL for every test: EGL surfaceless on Mesa (llvmpipe) unless the caller chose a platform.
 catch_discover_tests(lc_tests PROPERTIES TIMEOUT 600 ENVIRONMENT "EGL_PLATFORM=surfaceless")
@@ -26,7 +27,7 @@ endfunction()
 set(LC $<TARGET_FILE:lightcast>)
 cli_test(help ok "render.*atlas" ${LC} --help)
 cli_test(no-command fail "usage: lightcast COMMAND" ${LC})
-foreach(cmd render atlas)
+foreach(cmd render atlas bake)
   cli_test(${cmd}.help ok "--scene.*--out" ${LC} ${cmd} --help)
 endforeach()
 cli_test(render.cornell ok "wrote .*cornell.png" ${LC} render --size 96x72 --out ${CLI_OUT}/cornell.png)
@@ -42,6 +43,27 @@ cli_test(error.bad-flag fail "unknown argument '--sise'" ${LC} render --sise 3x3
 cli_test(error.missing-out fail "--out is required" ${LC} render)
 cli_test(error.bad-light fail "unknown type 'lamp'" ${LC} render --light "lamp pos=1" --out ${CLI_OUT}/x.png)
 cli_test(error.bad-camera fail "--camera-index 7: the scene has 1 camera" ${LC} render --camera-index 7 --out ${CLI_OUT}/x.png)
+cli_test(bake.cornell ok "wrote .*lm.exr .* 0 NaN texels"
+         ${LC} bake --lightmap 64 --voxels 32 --bounces 2 --out ${CLI_OUT}/lm.exr --preview ${CLI_OUT}/lm.png
+         --stats ${CLI_OUT}/bake.json --atlas-out ${CLI_OUT}/baked.gltf)
+cli_test(render.gi-lightmap ok "gi lightmap"
+         ${LC} render --gi lightmap --lightmap 64 --voxels 32 --size 48x36 --out ${CLI_OUT}/gi-lightmap.png)
+cli_test(render.gi-screen-vct ok "gi screen-vct"
+         ${LC} render --gi screen-vct --aov indirect --lightmap 64 --voxels 32 --size 48x36 --out ${CLI_OUT}/gi-vct.png)
+cli_test(error.bad-gi fail "--gi magic: expected none, lightmap or screen-vct" ${LC} render --gi magic --out ${CLI_OUT}/x.png)
+cli_test(error.bad-voxels fail "--voxels must be a power of two" ${LC} bake --voxels 100 --out ${CLI_OUT}/x.exr)
+foreach(mode vrlm cloud-baking)
+  cli_test(session.${mode} ok "wrote .*frames.csv.*12 frames"
+           ${LC} session --script ${CMAKE_CURRENT_SOURCE_DIR}/data/session_small.json --mode ${mode}
+           --lightmap 64 --voxels 32 --client-size 64x36 --fill-rows 16 --out ${CLI_OUT}/session-${mode})
+endforeach()
+cli_test(session.help ok "--script.*--mode" ${LC} session --help)
+cli_test(bench.help ok "--move-frames.*--share-frames" ${LC} bench vrlm --help)
+cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
+         ${LC} bench vrlm --lightmap 64 --voxels 32 --client-size 96x54 --move-frames 6 --idle-frames 3
+         --share-frames 12 --fill-rows 32 --out ${CLI_OUT}/bench-vrlm)
+cli_test(error.bad-session fail "session_missing.json: cannot read"
+         ${LC} session --script ${CLI_OUT}/session_missing.json --out ${CLI_OUT}/x)
 cli_test(error.bad-backend fail "unknown GL backend 'vulkan'" ${LC} render --gl vulkan --out ${CLI_OUT}/x.png)
 
 # A real window: GLFW under Xvfb.

@@ -1,6 +1,7 @@
 // Lightmap atlas: pathological meshes, layout invariants checked independently
 // of the engine's own statistics, density, determinism, uv1 reuse and errors.
 #include "engine/atlas.h"
+#include "engine/atlas_pack.h"
 
 #include <catch2/catch.hpp>
 
@@ -354,7 +355,8 @@ TEST_CASE("atlas: shared box vertices are split along chart boundaries", "[atlas
     m.name = "welded box";
     for (int i = 0; i < 8; ++i) add_vertex(m, {float(i & 1), float((i >> 1) & 1), float((i >> 2) & 1)});
     // Outward-facing quads over the 8 corners.
-    const std::uint32_t faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}};
+    const std::uint32_t faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 4, 6, 2},
+                                       {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}};
     for (const auto& f : faces) {
         add_triangle(m, f[0], f[1], f[2]);
         add_triangle(m, f[0], f[2], f[3]);
@@ -446,6 +448,41 @@ TEST_CASE("atlas: a cylinder splits into charts by normal angle", "[atlas]") {
     // 360 degrees at <= 40 degrees from a chart's normal: at least 5 charts.
     CHECK(stats.charts >= 5);
     CHECK(stats.charts <= 16);
+}
+
+TEST_CASE("atlas: a spiral ramp that would overlap itself is split", "[atlas]") {
+    // Two turns of a shallow helicoid: every normal is close to +y, so one
+    // chart could grow over both turns and its projection would fold.
+    Mesh m;
+    m.name = "ramp";
+    const int steps = 160;
+    for (int i = 0; i <= steps; ++i) {
+        const float theta = 4.0f * 3.14159265f * i / steps;
+        const glm::vec3 dir(std::cos(theta), 0.0f, std::sin(theta));
+        const glm::vec3 up(0.0f, 0.05f * theta, 0.0f);
+        add_vertex(m, up + 1.0f * dir, {0, 1, 0});
+        add_vertex(m, up + 2.0f * dir, {0, 1, 0});
+    }
+    for (std::uint32_t i = 0; i < steps; ++i) {
+        const std::uint32_t a = 2 * i, b = 2 * i + 1, c = 2 * i + 2, d = 2 * i + 3;
+        add_triangle(m, a, c, d);
+        add_triangle(m, a, d, b);
+    }
+    Scene scene = scene_of({m});
+    AtlasOptions o = options_at(256);
+    o.max_chart_extent = 0.0f;  // only the overlap check may split it
+    const AtlasStats stats = atlas_and_check(scene, o);
+    CHECK(stats.charts >= 2);
+}
+
+TEST_CASE("atlas: padding is held for odd, zero and wide paddings", "[atlas]") {
+    for (int padding : {0, 1, 3, 6}) {
+        INFO("padding " << padding);
+        Scene scene = scene_of({box_mesh("a", {0, 0, 0}, {1, 2, 1}), sphere_mesh("b", {3, 1, 0}, 1.0f, 12, 24),
+                                cylinder_mesh("c", {6, 0, 0}, 0.3f, 0.4f, 12), separate_triangles(40, 0.7f)});
+        const AtlasStats stats = atlas_and_check(scene, options_at(256, padding));
+        CHECK(stats.utilization > 0.25);
+    }
 }
 
 // ------------------------------------------------------------ pathological meshes
@@ -639,6 +676,45 @@ TEST_CASE("atlas: an invalid existing uv1 is regenerated", "[atlas]") {
     CHECK_FALSE(uv1_is_valid(scene, 64));
     const AtlasStats stats = atlas_and_check(scene, options_at(64));
     CHECK(stats.generated);
+}
+
+TEST_CASE("atlas: both packers keep chart cores apart by the padding", "[atlas]") {
+    using namespace lc::atlas_detail;
+    std::vector<glm::dvec2> sizes;
+    std::uint32_t seed = 12345;
+    auto next = [&] { return (seed = seed * 1664525u + 1013904223u) / 4294967296.0; };
+    for (int i = 0; i < 300; ++i) sizes.emplace_back(0.1 + 3.0 * next() * next(), 0.1 + 3.0 * next() * next());
+    // Solid masks make the footprint packer's footprints its cores.
+    const FootprintFn solid = [](std::size_t, double, int w, int h, std::vector<std::uint8_t>& cells) {
+        cells.assign(std::size_t(w) * h, 1);
+    };
+    for (int padding : {0, 2, 3}) {
+        for (bool by_footprint : {false, true}) {
+            INFO("padding " << padding << (by_footprint ? ", footprint packer" : ", rectangle packer"));
+            const PackedAtlas packed = pack_charts(sizes, by_footprint ? solid : FootprintFn{}, 256, padding, {});
+            REQUIRE(packed.placements.size() == sizes.size());
+            CHECK(packed.texels_per_meter > 0.0);
+            struct Box { int x0, y0, x1, y1; };
+            std::vector<Box> boxes;
+            for (const Placement& p : packed.placements) {
+                const int w = p.turns % 2 ? p.core_h : p.core_w, h = p.turns % 2 ? p.core_w : p.core_h;
+                boxes.push_back({p.x, p.y, p.x + w, p.y + h});
+                CHECK(p.x >= 0);
+                CHECK(p.y >= 0);
+                CHECK(p.x + w <= 256);
+                CHECK(p.y + h <= 256);
+            }
+            std::size_t too_close = 0;
+            for (std::size_t i = 0; i < boxes.size(); ++i)
+                for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+                    const Box& a = boxes[i];
+                    const Box& b = boxes[j];
+                    const int gap_x = std::max(a.x0 - b.x1, b.x0 - a.x1), gap_y = std::max(a.y0 - b.y1, b.y0 - a.y1);
+                    if (std::max(gap_x, gap_y) < padding) ++too_close;
+                }
+            CHECK(too_close == 0);
+        }
+    }
 }
 
 // ------------------------------------------------------------ errors and progress
