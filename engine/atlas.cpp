@@ -30,11 +30,15 @@ void report(const AtlasOptions& options, const char* stage, float fraction) {
     if (options.progress) options.progress(stage, fraction);
 }
 
+// Measuring keeps a few bytes per texel; beyond this that gets unreasonable.
+constexpr int kMaxResolution = 8192;
+
 void validate_layout_arguments(int resolution, int padding) {
     if (resolution < 8)
         throw std::runtime_error("atlas: resolution must be at least 8 texels, got " + std::to_string(resolution));
-    if (resolution > 32768)
-        throw std::runtime_error("atlas: resolution must be at most 32768 texels, got " + std::to_string(resolution));
+    if (resolution > kMaxResolution)
+        throw std::runtime_error("atlas: resolution must be at most " + std::to_string(kMaxResolution) +
+                                 " texels, got " + std::to_string(resolution));
     if (padding < 0)
         throw std::runtime_error("atlas: padding must not be negative, got " + std::to_string(padding));
 }
@@ -51,7 +55,11 @@ void validate_options(const AtlasOptions& options) {
 
 // The estimated density fills about this fraction of the atlas with chart
 // area; it sets the chart size limit and the self-overlap check's grid.
-constexpr double kTargetUtilisation = 0.7;
+constexpr double kTargetUtilisation = 0.4;
+// Charts shorter than this many texels at the estimated density merge into a
+// neighbour while all normals stay within kMergeAngleDeg of the merged normal.
+constexpr double kSmallChartTexels = 8.0;
+constexpr double kMergeAngleDeg = 85.0;
 // Final layouts that still fold over themselves are split and repacked at
 // most this often (each round halves the offending charts).
 constexpr int kMaxRepackRounds = 24;
@@ -66,7 +74,11 @@ double estimated_density(const std::vector<MeshTopology>& topologies, int resolu
 
 ChartLimits chart_limits(const AtlasOptions& options, double density) {
     ChartLimits limits;
-    limits.cos_max_angle = std::cos(static_cast<double>(options.max_chart_angle_deg) * 3.14159265358979323846 / 180.0);
+    const double radians_per_degree = 3.14159265358979323846 / 180.0;
+    limits.cos_max_angle = std::cos(static_cast<double>(options.max_chart_angle_deg) * radians_per_degree);
+    limits.small_extent = kSmallChartTexels / density;
+    const double merge_angle = std::max(kMergeAngleDeg, static_cast<double>(options.max_chart_angle_deg));
+    limits.cos_merge_angle = std::cos(merge_angle * radians_per_degree);
     limits.max_extent = options.max_chart_extent > 0.0f
                             ? static_cast<double>(options.max_chart_extent) * options.resolution / density
                             : std::numeric_limits<double>::infinity();
@@ -82,16 +94,29 @@ std::vector<glm::dvec2> chart_sizes(const std::vector<Chart>& charts) {
     return sizes;
 }
 
-// Atlas uv of a world position on a chart: scaled to the density, centred in
-// the chart's core, turned a quarter (counter-clockwise, so windings keep
-// their sense) when the packer rotated it.
+// Atlas uv of a world position on a placed chart.
 glm::vec2 atlas_uv(const Chart& chart, const Placement& place, double density, int resolution, const glm::vec3& p) {
-    const glm::dvec2 q = chart.project(p) * density;
-    const double s = q.x + 0.5 * (place.core_w - chart.width * density);
-    const double t = q.y + 0.5 * (place.core_h - chart.height * density);
-    const glm::dvec2 texel = place.rotated ? glm::dvec2(place.x + (place.core_h - t), place.y + s)
-                                           : glm::dvec2(place.x + s, place.y + t);
+    const glm::dvec2 texel = placed_point(place, chart.in_core(p, density, place.core_w, place.core_h));
     return glm::vec2(glm::clamp(texel / static_cast<double>(resolution), 0.0, 1.0));
+}
+
+// Footprint masks for the packer, on squares grown by the footprint epsilon:
+// then the footprint measured on the final (float) uv1, on shrunk squares,
+// stays inside the mask even after rounding.
+FootprintFn chart_footprints(const Scene& scene, const std::vector<Chart>& charts) {
+    return [&scene, &charts](std::size_t c, double density, int core_w, int core_h, std::vector<std::uint8_t>& cells) {
+        const Chart& chart = charts[c];
+        const Mesh& mesh = scene.meshes[chart.mesh];
+        cells.assign(static_cast<std::size_t>(core_w) * core_h, 0);
+        for (std::uint32_t tri : chart.triangles) {
+            Tri2 t;
+            for (int k = 0; k < 3; ++k)
+                t[k] = chart.in_core(mesh.positions[mesh.indices[3 * tri + k]], density, core_w, core_h);
+            for_each_footprint_texel(
+                t, core_w, core_h, [&](int x, int y) { cells[static_cast<std::size_t>(y) * core_w + x] = 1; },
+                -kFootprintEpsilon);
+        }
+    };
 }
 
 // The layout before it is written into the meshes: every triangle's chart and
@@ -216,11 +241,16 @@ AtlasStats generate_atlas(Scene& scene, const AtlasOptions& options) {
     PackedAtlas packed;
     CornerLayout layout;
     for (int round = 0;; ++round) {
-        packed = pack_charts(chart_sizes(charts), n, options.padding, pack_progress);
+        packed = pack_charts(chart_sizes(charts), chart_footprints(scene, charts), n, options.padding, pack_progress,
+                             packed.texels_per_meter);
         layout = lay_out_corners(scene, charts, packed, n);
         const std::vector<std::size_t> bad = self_overlapping_charts(layout, n);
         if (bad.empty() || round == kMaxRepackRounds) break;
-        charts = split_charts(scene, topologies, std::move(charts), bad, limits);
+        // Split them until they are clean on this density's texel centres.
+        ChartLimits final_lattice = limits;
+        final_lattice.check_density = packed.texels_per_meter;
+        final_lattice.min_check_cells_across = 0.0;
+        charts = split_charts(scene, topologies, std::move(charts), bad, final_lattice);
     }
 
     for (std::size_t m = 0; m < scene.meshes.size(); ++m)
@@ -357,7 +387,7 @@ AtlasStats measure_atlas(const Scene& scene, int resolution, int padding) {
 }
 
 bool uv1_is_valid(const Scene& scene, int resolution) {
-    if (resolution < 1 || resolution > 32768) return false;
+    if (resolution < 1 || resolution > kMaxResolution) return false;
     for (const Mesh& mesh : scene.meshes) {
         if (!has_usable_uv1(mesh)) return false;
         for (const glm::vec2& uv : mesh.uv1)

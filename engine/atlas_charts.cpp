@@ -1,5 +1,6 @@
 #include "engine/atlas_charts.h"
 
+#include "engine/atlas_pack.h"
 #include "engine/atlas_raster.h"
 
 #include <algorithm>
@@ -277,14 +278,11 @@ std::vector<std::uint32_t> unflattenable_triangles(const Mesh& mesh, const MeshT
 struct Extent2 {
     glm::dvec2 lo{INFINITY}, hi{-INFINITY};
     void add(const glm::dvec2& p) { lo = glm::min(lo, p), hi = glm::max(hi, p); }
-    bool within(double limit) const { return hi.x - lo.x <= limit && hi.y - lo.y <= limit; }
+    bool within(double limit) const { return hi.x - lo.x < limit && hi.y - lo.y < limit; }
 };
 
 // Largest check grid (cells); bigger charts are checked at a coarser density.
 constexpr double kMaxCheckCells = 4.0 * 1024 * 1024;
-// Small charts are checked on at least this many cells across, so a fold
-// smaller than the estimated texel is still found.
-constexpr double kMinCheckCellsAcross = 8.0;
 
 class ChartFlattener {
 public:
@@ -356,22 +354,23 @@ private:
         return parts;
     }
 
-    // True when two of the chart's triangles cover one texel centre of a grid
-    // at the check density (the flattened chart folds over itself).
+    // True when two of the chart's triangles cover one texel centre of its
+    // core at the check density: the flattened chart folds over itself. The
+    // core and centring are the packer's, so at the final density this sees
+    // exactly the texel centres the atlas will have.
     bool overlaps_itself(const Chart& chart) {
         const double longest = std::max(chart.width, chart.height);
         if (!(longest > 0.0)) return false;
-        double density = std::max(limits_.check_density, kMinCheckCellsAcross / longest);
+        double density = std::max(limits_.check_density, limits_.min_check_cells_across / longest);
         const double cells = (chart.width * density + 2.0) * (chart.height * density + 2.0);
         if (cells > kMaxCheckCells) density *= std::sqrt(kMaxCheckCells / cells);
-        const int w = static_cast<int>(std::ceil(chart.width * density)) + 1;
-        const int h = static_cast<int>(std::ceil(chart.height * density)) + 1;
+        const int w = core_texels(chart.width, density), h = core_texels(chart.height, density);
         grid_.assign(static_cast<std::size_t>(w) * h, 0);
         bool overlap = false;
         for (std::uint32_t tri : chart.triangles) {
             Tri2 t;
             for (int k = 0; k < 3; ++k)
-                t[k] = chart.project(mesh_.positions[mesh_.indices[3 * tri + k]]) * density + glm::dvec2(0.5);
+                t[k] = chart.in_core(mesh_.positions[mesh_.indices[3 * tri + k]], density, w, h);
             for_each_covered_centre(t, w, h, [&](int x, int y) {
                 std::uint8_t& cell = grid_[static_cast<std::size_t>(y) * w + x];
                 overlap |= cell != 0;
@@ -439,13 +438,122 @@ std::vector<std::vector<std::uint32_t>> grow_groups(const Mesh& mesh, const Mesh
     return groups;
 }
 
+// ---------------------------------------------------------------- merging
+
+// What merging needs to know of a group without walking its triangles.
+struct GroupSummary {
+    glm::dvec3 normal_sum{0.0};  // area weighted
+    double half_angle = 0.0;     // radians; no member normal is further from the mean
+    glm::dvec3 lo{INFINITY}, hi{-INFINITY};  // world bounding box
+    bool alive = true;
+
+    glm::dvec3 axis() const { return glm::length(normal_sum) > 0.0 ? glm::normalize(normal_sum) : glm::dvec3(0.0); }
+    double longest_side() const { return std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}); }
+};
+
+double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
+    return std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0));
+}
+
+// Exact half angle of a group around `axis` (degenerate members have no normal).
+double exact_half_angle(const MeshTopology& topo, const std::vector<std::uint32_t>& triangles, const glm::dvec3& axis) {
+    double smallest_dot = 1.0;
+    for (std::uint32_t t : triangles)
+        if (!topo.degenerate[t]) smallest_dot = std::min(smallest_dot, glm::dot(topo.normal[t], axis));
+    return std::acos(std::clamp(smallest_dot, -1.0, 1.0));
+}
+
+GroupSummary summarize(const Mesh& mesh, const MeshTopology& topo, const std::vector<std::uint32_t>& triangles) {
+    GroupSummary g;
+    for (std::uint32_t t : triangles) {
+        g.normal_sum += topo.normal[t] * topo.area[t];
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec3 p = corner_position(mesh, t, k);
+            g.lo = glm::min(g.lo, p);
+            g.hi = glm::max(g.hi, p);
+        }
+    }
+    g.half_angle = exact_half_angle(topo, triangles, g.axis());
+    return g;
+}
+
+// Groups larger than this keep a bound on their half angle instead of
+// recomputing it after every merge.
+constexpr std::size_t kExactHalfAngleLimit = 512;
+
+// Merges each small group (smallest first) into the neighbour it shares the
+// longest boundary with, when the merged group's normals stay within the merge
+// angle and its extent within the chart limit. Groups keep breadth-first order.
+void merge_small_groups(const Mesh& mesh, const MeshTopology& topo, const ChartLimits& limits,
+                        std::vector<std::vector<std::uint32_t>>& groups) {
+    if (!(limits.small_extent > 0.0)) return;
+    const double max_merge_angle = std::acos(std::clamp(limits.cos_merge_angle, -1.0, 1.0));
+    std::vector<int> group_of(topo.area.size());
+    std::vector<GroupSummary> summary(groups.size());
+    std::vector<double> area(groups.size(), 0.0);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        for (std::uint32_t t : groups[g]) group_of[t] = static_cast<int>(g), area[g] += topo.area[t];
+        summary[g] = summarize(mesh, topo, groups[g]);
+    }
+    std::vector<std::size_t> order;
+    for (std::size_t g = 0; g < groups.size(); ++g)
+        if (summary[g].longest_side() < limits.small_extent && !topo.degenerate[groups[g].front()]) order.push_back(g);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return area[a] < area[b]; });
+
+    std::vector<std::pair<int, double>> boundary;  // (neighbour group, shared edge length)
+    for (std::size_t g : order) {
+        if (!summary[g].alive || !(summary[g].longest_side() < limits.small_extent)) continue;
+        boundary.clear();
+        for (std::uint32_t t : groups[g])
+            for (int k = 0; k < 3; ++k) {
+                const int nb = topo.neighbour[t][k];
+                if (nb == kNoNeighbour || group_of[nb] == static_cast<int>(g) || topo.degenerate[nb]) continue;
+                const double length = glm::length(corner_position(mesh, t, (k + 1) % 3) - corner_position(mesh, t, k));
+                auto it = std::find_if(boundary.begin(), boundary.end(),
+                                       [&](const auto& b) { return b.first == group_of[nb]; });
+                if (it == boundary.end()) boundary.emplace_back(group_of[nb], length);
+                else it->second += length;
+            }
+        std::stable_sort(boundary.begin(), boundary.end(), [](auto& a, auto& b) {
+            return a.second != b.second ? a.second > b.second : a.first < b.first;
+        });
+        for (const auto& [h, length] : boundary) {
+            const GroupSummary& a = summary[g];
+            const GroupSummary& b = summary[h];
+            GroupSummary merged;
+            merged.normal_sum = a.normal_sum + b.normal_sum;
+            merged.lo = glm::min(a.lo, b.lo);
+            merged.hi = glm::max(a.hi, b.hi);
+            if (merged.longest_side() > limits.max_extent) continue;
+            const glm::dvec3 axis = merged.axis();
+            if (axis == glm::dvec3(0.0)) continue;
+            if (groups[g].size() + groups[h].size() <= kExactHalfAngleLimit)
+                merged.half_angle =
+                    std::max(exact_half_angle(topo, groups[g], axis), exact_half_angle(topo, groups[h], axis));
+            else
+                merged.half_angle = std::max(a.half_angle + angle_between(a.axis(), axis),
+                                             b.half_angle + angle_between(b.axis(), axis));
+            if (merged.half_angle > max_merge_angle) continue;
+            for (std::uint32_t t : groups[g]) group_of[t] = h;
+            groups[h].insert(groups[h].end(), groups[g].begin(), groups[g].end());
+            groups[g].clear();
+            summary[h] = merged;
+            summary[g].alive = false;
+            break;
+        }
+    }
+    std::erase_if(groups, [](const std::vector<std::uint32_t>& g) { return g.empty(); });
+}
+
 }  // namespace
 
 std::vector<Chart> build_mesh_charts(int mesh_index, const Mesh& mesh, const MeshTopology& topology,
                                      const ChartLimits& limits) {
     std::vector<Chart> charts;
     ChartFlattener flattener(mesh_index, mesh, topology, limits);
-    for (auto& group : grow_groups(mesh, topology, limits)) flattener.flatten(std::move(group), charts);
+    std::vector<std::vector<std::uint32_t>> groups = grow_groups(mesh, topology, limits);
+    merge_small_groups(mesh, topology, limits, groups);
+    for (auto& group : groups) flattener.flatten(std::move(group), charts);
     return charts;
 }
 

@@ -55,17 +55,34 @@ struct Chart {
         const glm::dvec3 q(p);
         return glm::dvec2(glm::dot(q, axis_u), glm::dot(q, axis_v)) - origin;
     }
+
+    // p in texels of a core_w x core_h core at `density`, the chart centred in
+    // the core (the packer's layout; the margin keeps the footprint inside).
+    glm::dvec2 in_core(const glm::vec3& p, double density, int core_w, int core_h) const {
+        return project(p) * density + 0.5 * (glm::dvec2(core_w, core_h) - glm::dvec2(width, height) * density);
+    }
 };
 
 struct ChartLimits {
     double cos_max_angle = 0.766;  // cos(max_chart_angle_deg)
     double max_extent = 1e30;      // metres, longest side of the chart
-    double check_density = 1.0;    // texels per metre for the self-overlap check
+    // The self-overlap check samples texel centres of the chart's core (as
+    // the packer will centre it) at this density, and on at least
+    // min_check_cells_across cells along the chart's longest side.
+    double check_density = 1.0;
+    double min_check_cells_across = 8.0;
+    // Charts whose longest side is below small_extent (metres) merge into a
+    // neighbour while every normal stays within acos(cos_merge_angle) of the
+    // merged chart's normal: at a few texels a chart costs more padding than
+    // surface, so fewer, bent charts pack far better.
+    double small_extent = 0.0;
+    double cos_merge_angle = 0.259;
 };
 
-// Grows charts of mesh `mesh_index` (seeds in triangle order, breadth first)
-// and flattens them, splitting any chart whose projection flips a triangle or
-// overlaps itself. Degenerate triangles get single-triangle charts.
+// Grows charts of mesh `mesh_index` (seeds in triangle order, breadth first),
+// merges small charts into neighbours, and flattens them, splitting any chart
+// whose projection flips a triangle or overlaps itself. Degenerate triangles
+// get single-triangle charts.
 std::vector<Chart> build_mesh_charts(int mesh_index, const Mesh& mesh, const MeshTopology& topology,
                                      const ChartLimits& limits);
 

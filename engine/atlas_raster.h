@@ -39,15 +39,17 @@ inline bool is_finite(const Tri2& t) {
 
 }  // namespace raster_internal
 
-// Calls visit(x, y) for every texel of a width x height grid whose square
-// overlaps the triangle (separating-axis test). A triangle that touches no
-// texel that way (a sliver or point lying on a texel edge, or one outside the
-// grid) gets the texel holding its centroid, so every footprint is non-empty.
+// Calls visit(x, y) for every texel of a width x height grid whose square,
+// shrunk by `shrink` on each side (grown when negative), overlaps the triangle
+// (separating-axis test). A triangle that touches no texel that way (a sliver
+// or point lying on a texel edge, or one outside the grid) gets the texel
+// holding its centroid, so every footprint is non-empty.
 template <class Visit>
-void for_each_footprint_texel(const Tri2& t, int width, int height, Visit&& visit) {
+void for_each_footprint_texel(const Tri2& t, int width, int height, Visit&& visit,
+                              double shrink = kFootprintEpsilon) {
     using namespace raster_internal;
     if (!is_finite(t)) return;
-    const double e = kFootprintEpsilon;
+    const double e = shrink;
     const double min_x = std::min({t[0].x, t[1].x, t[2].x});
     const double max_x = std::max({t[0].x, t[1].x, t[2].x});
     const double min_y = std::min({t[0].y, t[1].y, t[2].y});
