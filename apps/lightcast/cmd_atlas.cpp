@@ -51,7 +51,7 @@ int run_atlas(int argc, char** argv) {
         if (!f) throw std::runtime_error(*path + ": cannot write");
     }
     std::printf("wrote %s: %s atlas %dx%d, %d charts, %zu triangles, utilization %.1f %%, "
-                "%zu overlapping texels, min padding %d texels, %.2f texels/m, %.2f s\n",
+                "%zu overlapping texels, min padding %d texels, %.3f texels per scene unit, %.2f s\n",
                 out.c_str(), stats.generated ? "generated" : "kept the scene's", stats.resolution,
                 stats.resolution, stats.charts, stats.triangles, stats.utilization * 100.0,
                 stats.overlapping_texels, stats.min_padding_texels, stats.texels_per_meter, stats.seconds);

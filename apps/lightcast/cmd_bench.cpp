@@ -36,7 +36,6 @@ SessionScript vrlm_script(const Scene& scene, const Camera& start, int move, int
     const glm::vec3 target = start.position + start.forward * r;
     const double t_move = move / s.fps;
     s.poses.push_back(pose_looking_at(0.0, start.position, target, start.yfov, s.aspect));
-    s.poses.push_back(pose_looking_at(1.0 / s.fps, start.position, target, start.yfov, s.aspect));
     // Sideways by a tenth of the scene radius while turning towards it.
     const glm::vec3 end = start.position + right * (0.1f * r);
     s.poses.push_back(pose_looking_at(t_move, end, target + right * (0.35f * r), start.yfov, s.aspect));
