@@ -21,6 +21,8 @@ pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(X264 REQUIRED IMPORTED_TARGET x264)
+find_package(libwebsockets CONFIG REQUIRED)
 
 # Shaders are read at run time from the source tree (LIGHTCAST_SHADER_DIR
 # overrides it), so editing a pass needs no rebuild.
@@ -28,6 +30,7 @@ set(LIGHTCAST_SHADER_DIR "${CMAKE_SOURCE_DIR}/shaders")
 
 add_subdirectory(engine)
 add_subdirectory(gi)
+add_subdirectory(streaming)
 add_subdirectory(apps)
 
 include(CTest)

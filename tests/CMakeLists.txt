@@ -8,8 +8,11 @@ add_executable(lc_tests
   test_gi.cpp
   test_vrlm.cpp
   test_session.cpp
+  test_codec.cpp
+  test_protocol.cpp
 )
-target_link_libraries(lc_tests PRIVATE lc_cli Catch2::Catch2)
+pkg_check_modules(AVCODEC REQUIRED IMPORTED_TARGET libavcodec libavutil)
+target_link_libraries(lc_tests PRIVATE lc_cli lc_streaming PkgConfig::AVCODEC Catch2::Catch2)
 target_compile_definitions(lc_tests PRIVATE LIGHTCAST_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 # Headless GL for every test: EGL surfaceless on Mesa (llvmpipe) unless the caller chose a platform.
 catch_discover_tests(lc_tests PROPERTIES TIMEOUT 600 ENVIRONMENT "EGL_PLATFORM=surfaceless")

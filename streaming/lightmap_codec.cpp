@@ -1,0 +1,407 @@
+#include "streaming/lightmap_codec.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+extern "C" {
+#include <x264.h>
+}
+
+namespace lc {
+
+// ---------------------------------------------------------------- tone curve
+
+void ToneCurve::validate() const {
+    if (!(std::isfinite(exposure) && exposure > 0.0f) || !(std::isfinite(white) && white > 0.0f))
+        throw std::runtime_error("lightmap codec: tone curve needs finite exposure > 0 and white > 0 (got exposure " +
+                                 std::to_string(exposure) + ", white " + std::to_string(white) + ")");
+}
+
+float ToneCurve::encode(float linear) const {
+    if (!(linear > 0.0f)) return 0.0f;   // NaN, negatives, -inf, 0
+    if (linear >= white) return 1.0f;    // includes +inf
+    const double v = std::log1p(double(exposure) * linear) / std::log1p(double(exposure) * white);
+    return static_cast<float>(std::clamp(v, 0.0, 1.0));
+}
+
+float ToneCurve::decode(float v) const {
+    if (!(v > 0.0f)) return 0.0f;
+    if (v >= 1.0f) return white;
+    return static_cast<float>(std::expm1(double(v) * std::log1p(double(exposure) * white)) / exposure);
+}
+
+std::string ToneCurve::json() const {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "{\"type\":\"log1p\",\"exposure\":%.9g,\"white\":%.9g}", double(exposure),
+                  double(white));
+    return buf;
+}
+
+// ---------------------------------------------------------------- frame layout
+
+namespace {
+
+void check_size(int n, const char* what) {
+    if (n < 16 || n > 4096 || n % 2 != 0)
+        throw std::runtime_error(std::string("lightmap codec: ") + what + " " + std::to_string(n) +
+                                 " must be even and in 16..4096");
+}
+
+std::uint8_t clamp_byte(double v) {
+    return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+}
+
+}  // namespace
+
+ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve) {
+    curve.validate();
+    if (lightmap.width != lightmap.height)
+        throw std::runtime_error("lightmap codec: lightmap must be square, got " + std::to_string(lightmap.width) + "x" +
+                                 std::to_string(lightmap.height));
+    check_size(lightmap.width, "lightmap size");
+    const int n = lightmap.width;
+    if (lightmap.rgba.size() != std::size_t(n) * n * 4)
+        throw std::runtime_error("lightmap codec: lightmap has " + std::to_string(lightmap.rgba.size()) +
+                                 " floats, expected " + std::to_string(std::size_t(n) * n * 4));
+    // The curve is monotonic, so an 8-bit code is found exactly by a binary
+    // search over the 255 midpoints between decoded codes; this is exact
+    // round(255 * encode(x)) up to the rounding of the midpoints, and avoids a
+    // log per channel. It is also what keeps the mapping identical across calls.
+    float mid[255];
+    for (int c = 0; c < 255; ++c) mid[c] = curve.decode((c + 0.5f) / 255.0f);
+    auto code = [&](float x) -> std::uint8_t {
+        if (!(x > 0.0f)) return 0;   // NaN / negative
+        return static_cast<std::uint8_t>(std::upper_bound(mid, mid + 255, x) - mid);
+    };
+    ByteImage frame;
+    frame.width = 2 * n;
+    frame.height = n;
+    frame.rgba.resize(std::size_t(frame.width) * n * 4);
+    for (int y = 0; y < n; ++y) {
+        std::uint8_t* row = &frame.rgba[std::size_t(y) * frame.width * 4];
+        for (int x = 0; x < n; ++x) {
+            const float* t = lightmap.at(x, y);
+            std::uint8_t* l = row + std::size_t(x) * 4;
+            std::uint8_t* r = row + std::size_t(n + x) * 4;
+            l[0] = code(t[0]);
+            l[1] = code(t[1]);
+            l[2] = code(t[2]);
+            l[3] = 255;
+            r[0] = r[1] = r[2] = code(t[3]);
+            r[3] = 255;
+        }
+    }
+    return frame;
+}
+
+FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve) {
+    curve.validate();
+    if (frame_width != 2 * frame_height)
+        throw std::runtime_error("lightmap codec: frame " + std::to_string(frame_width) + "x" +
+                                 std::to_string(frame_height) + " is not 2N x N");
+    check_size(frame_height, "frame height");
+    float lut[256];
+    for (int c = 0; c < 256; ++c) lut[c] = curve.decode(c / 255.0f);
+    const int n = frame_height;
+    FloatImage out;
+    out.width = out.height = n;
+    out.rgba.resize(std::size_t(n) * n * 4);
+    for (int y = 0; y < n; ++y) {
+        const std::uint8_t* row = rgba + std::size_t(y) * frame_width * 4;
+        for (int x = 0; x < n; ++x) {
+            const std::uint8_t* l = row + std::size_t(x) * 4;
+            const std::uint8_t* r = row + std::size_t(n + x) * 4;
+            float* t = out.at(x, y);
+            t[0] = lut[l[0]];
+            t[1] = lut[l[1]];
+            t[2] = lut[l[2]];
+            t[3] = lut[r[1]];
+        }
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------- colour
+
+namespace {
+constexpr double kKr = 0.2126, kKb = 0.0722, kKg = 1.0 - kKr - kKb;
+constexpr double kCbScale = 2.0 * (1.0 - kKb);   // 1.8556
+constexpr double kCrScale = 2.0 * (1.0 - kKr);   // 1.5748
+}  // namespace
+
+Yuv420 rgb_to_yuv420(const ByteImage& rgb) {
+    if (rgb.width <= 0 || rgb.height <= 0 || rgb.width % 2 || rgb.height % 2)
+        throw std::runtime_error("lightmap codec: YUV 4:2:0 needs even frame dimensions, got " +
+                                 std::to_string(rgb.width) + "x" + std::to_string(rgb.height));
+    const int w = rgb.width, h = rgb.height, cw = w / 2, ch = h / 2;
+    Yuv420 out;
+    out.width = w;
+    out.height = h;
+    out.y.resize(std::size_t(w) * h);
+    out.u.resize(std::size_t(cw) * ch);
+    out.v.resize(std::size_t(cw) * ch);
+    for (int cy = 0; cy < ch; ++cy) {
+        for (int cx = 0; cx < cw; ++cx) {
+            double cb = 0.0, cr = 0.0;
+            for (int dy = 0; dy < 2; ++dy) {
+                for (int dx = 0; dx < 2; ++dx) {
+                    const int x = 2 * cx + dx, y = 2 * cy + dy;
+                    const std::uint8_t* p = &rgb.rgba[(std::size_t(y) * w + x) * 4];
+                    const double r = p[0], g = p[1], b = p[2];
+                    const double yy = kKr * r + kKg * g + kKb * b;
+                    out.y[std::size_t(y) * w + x] = clamp_byte(yy);
+                    cb += (b - yy) / kCbScale;
+                    cr += (r - yy) / kCrScale;
+                }
+            }
+            out.u[std::size_t(cy) * cw + cx] = clamp_byte(128.0 + cb / 4.0);
+            out.v[std::size_t(cy) * cw + cx] = clamp_byte(128.0 + cr / 4.0);
+        }
+    }
+    return out;
+}
+
+ByteImage yuv420_to_rgb(const std::uint8_t* y, int y_stride, const std::uint8_t* u, int u_stride,
+                        const std::uint8_t* v, int v_stride, int width, int height) {
+    ByteImage out;
+    out.width = width;
+    out.height = height;
+    out.rgba.resize(std::size_t(width) * height * 4);
+    for (int j = 0; j < height; ++j) {
+        for (int i = 0; i < width; ++i) {
+            const double yy = y[std::size_t(j) * y_stride + i];
+            const double cb = u[std::size_t(j / 2) * u_stride + i / 2] - 128.0;
+            const double cr = v[std::size_t(j / 2) * v_stride + i / 2] - 128.0;
+            const double r = yy + kCrScale * cr;
+            const double b = yy + kCbScale * cb;
+            const double g = (yy - kKr * r - kKb * b) / kKg;
+            std::uint8_t* p = &out.rgba[(std::size_t(j) * width + i) * 4];
+            p[0] = clamp_byte(r);
+            p[1] = clamp_byte(g);
+            p[2] = clamp_byte(b);
+            p[3] = 255;
+        }
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------- level
+
+int h264_level_for(int width, int height, int fps) {
+    struct Level { int idc; long max_mbps, max_fs; };
+    static constexpr Level kLevels[] = {
+        {31, 108000, 3600}, {32, 216000, 5120},  {40, 245760, 8192},   {41, 245760, 8192},
+        {42, 522240, 8704}, {50, 589824, 22080}, {51, 983040, 36864}, {52, 2073600, 36864},
+    };
+    const long mbw = (width + 15) / 16, mbh = (height + 15) / 16, fs = mbw * mbh;
+    for (const Level& l : kLevels) {
+        const double max_dim = std::sqrt(8.0 * l.max_fs);
+        if (fs <= l.max_fs && fs * fps <= l.max_mbps && mbw <= max_dim && mbh <= max_dim) return l.idc;
+    }
+    throw std::runtime_error("lightmap codec: no H.264 level up to 5.2 holds " + std::to_string(width) + "x" +
+                             std::to_string(height) + " at " + std::to_string(fps) + " fps");
+}
+
+// ---------------------------------------------------------------- encoder
+
+namespace {
+
+// x264 reports problems through its log callback only; keep the last error
+// so the exception can say what x264 said.
+void x264_log(void* priv, int level, const char* fmt, va_list args) {
+    if (level > X264_LOG_WARNING) return;
+    char buf[512];
+    std::vsnprintf(buf, sizeof buf, fmt, args);
+    std::string line(buf);
+    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+    auto* last = static_cast<std::string*>(priv);
+    if (level == X264_LOG_ERROR) *last = line;
+    else std::fprintf(stderr, "x264 [warning]: %s\n", line.c_str());
+}
+
+void append_nals(std::vector<std::uint8_t>& out, x264_nal_t* nals, int count) {
+    for (int i = 0; i < count; ++i) out.insert(out.end(), nals[i].p_payload, nals[i].p_payload + nals[i].i_payload);
+}
+
+}  // namespace
+
+struct LightmapEncoder::Impl {
+    x264_t* enc = nullptr;
+    x264_picture_t pic{};
+    std::string last_error;
+    int keyint = 0;
+    ~Impl() {
+        if (enc) x264_encoder_close(enc);
+    }
+    std::string why(const std::string& what) const {
+        return "lightmap codec: " + what + (last_error.empty() ? std::string() : ": x264 says \"" + last_error + "\"");
+    }
+};
+
+LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options, const ToneCurve& curve)
+    : impl_(std::make_unique<Impl>()), size_(lightmap_size), curve_(curve) {
+    curve_.validate();
+    check_size(lightmap_size, "lightmap size");
+    if (options.fps <= 0 || options.fps > 240)
+        throw std::runtime_error("lightmap codec: fps " + std::to_string(options.fps) + " must be in 1..240");
+    if (options.bitrate_kbps < 0) throw std::runtime_error("lightmap codec: bitrate_kbps must be >= 0");
+    if (options.bitrate_kbps == 0 && !(options.crf >= 0.0f && options.crf <= 51.0f))
+        throw std::runtime_error("lightmap codec: crf " + std::to_string(options.crf) + " must be in 0..51");
+
+    x264_param_t p;
+    const char* preset = options.preset ? options.preset : "veryfast";
+    if (x264_param_default_preset(&p, preset, "zerolatency") < 0)
+        throw std::runtime_error(std::string("lightmap codec: unknown x264 preset '") + preset + "'");
+    p.pf_log = x264_log;
+    p.p_log_private = &impl_->last_error;
+    p.i_log_level = X264_LOG_WARNING;
+
+    p.i_width = frame_width();
+    p.i_height = frame_height();
+    p.i_csp = X264_CSP_I420;
+    p.i_fps_num = static_cast<std::uint32_t>(options.fps);
+    p.i_fps_den = 1;
+    p.i_timebase_num = 1;
+    p.i_timebase_den = static_cast<std::uint32_t>(options.fps);
+    p.b_vfr_input = 0;
+
+    // Low latency and determinism: one thread, no B-frames, no lookahead,
+    // frame types only from the caller (no scene cuts).
+    p.i_threads = 1;
+    p.i_lookahead_threads = 1;
+    p.b_sliced_threads = 0;
+    p.b_deterministic = 1;
+    p.i_bframe = 0;
+    p.rc.i_lookahead = 0;
+    p.i_sync_lookahead = 0;
+    p.i_scenecut_threshold = 0;
+    p.b_intra_refresh = 0;
+    p.i_keyint_max = options.keyint > 0 ? options.keyint : X264_KEYINT_MAX_INFINITE;
+    p.i_keyint_min = 1;
+    // The lightmap is data, not a picture to look at: no psy tricks that
+    // trade PSNR for perceived detail.
+    p.analyse.b_psy = 0;
+    p.analyse.b_transform_8x8 = 1;   // High profile (what the codec string says)
+
+    // Stream layout: Annex-B start codes, SPS/PPS in front of every IDR.
+    p.b_annexb = 1;
+    p.b_repeat_headers = 1;
+    p.b_aud = 0;
+
+    // VUI: exactly the conversion rgb_to_yuv420 does.
+    p.vui.i_colmatrix = ColourTags::matrix;
+    p.vui.i_colorprim = ColourTags::primaries;
+    p.vui.i_transfer = ColourTags::transfer;
+    p.vui.b_fullrange = ColourTags::full_range ? 1 : 0;
+    p.vui.i_chroma_loc = 1;   // centre: 2x2 box average
+
+    p.i_level_idc = h264_level_for(p.i_width, p.i_height, options.fps);
+    if (options.bitrate_kbps > 0) {
+        p.rc.i_rc_method = X264_RC_ABR;
+        p.rc.i_bitrate = options.bitrate_kbps;
+        p.rc.i_vbv_max_bitrate = options.bitrate_kbps;
+        // About one frame of buffer: a frame leaves within a frame interval.
+        p.rc.i_vbv_buffer_size = std::max(1, options.bitrate_kbps / options.fps);
+    } else {
+        p.rc.i_rc_method = X264_RC_CRF;
+        p.rc.f_rf_constant = options.crf;
+    }
+    if (x264_param_apply_profile(&p, "high") < 0) throw std::runtime_error(impl_->why("x264 rejected profile high"));
+
+    impl_->keyint = options.keyint;
+    impl_->enc = x264_encoder_open(&p);
+    if (!impl_->enc)
+        throw std::runtime_error(impl_->why("x264_encoder_open failed for " + std::to_string(p.i_width) + "x" +
+                                            std::to_string(p.i_height)));
+
+    // The codec string from the SPS x264 will actually write.
+    x264_nal_t* nals = nullptr;
+    int count = 0;
+    if (x264_encoder_headers(impl_->enc, &nals, &count) < 0) throw std::runtime_error(impl_->why("x264_encoder_headers failed"));
+    for (int i = 0; i < count; ++i) {
+        if (nals[i].i_type != NAL_SPS) continue;
+        // Payload: start code (4 bytes in Annex-B), NAL header, profile_idc,
+        // constraint flags, level_idc.
+        const std::uint8_t* b = nals[i].p_payload;
+        int off = 0;
+        while (off + 3 < nals[i].i_payload && !(b[off] == 0 && b[off + 1] == 0 && b[off + 2] == 1)) ++off;
+        off += 3;
+        if (off + 4 > nals[i].i_payload) break;
+        char s[16];
+        std::snprintf(s, sizeof s, "avc1.%02X%02X%02X", b[off + 1], b[off + 2], b[off + 3]);
+        codec_string_ = s;
+    }
+    if (codec_string_.empty()) throw std::runtime_error("lightmap codec: x264 wrote no SPS");
+
+    if (x264_picture_alloc(&impl_->pic, X264_CSP_I420, p.i_width, p.i_height) < 0)
+        throw std::runtime_error("lightmap codec: x264_picture_alloc failed");
+}
+
+LightmapEncoder::~LightmapEncoder() {
+    if (impl_ && impl_->pic.img.plane[0]) x264_picture_clean(&impl_->pic);
+}
+
+std::vector<std::uint8_t> LightmapEncoder::encode(const FloatImage& lightmap, bool force_key, bool* is_key) {
+    if (lightmap.width != size_ || lightmap.height != size_)
+        throw std::runtime_error("lightmap codec: encoder is for " + std::to_string(size_) + "x" + std::to_string(size_) +
+                                 ", got a " + std::to_string(lightmap.width) + "x" + std::to_string(lightmap.height) +
+                                 " lightmap");
+    return encode_packed(pack_lightmap(lightmap, curve_), force_key, is_key);
+}
+
+std::vector<std::uint8_t> LightmapEncoder::encode_packed(const ByteImage& frame, bool force_key, bool* is_key) {
+    if (frame.width != frame_width() || frame.height != frame_height() ||
+        frame.rgba.size() != std::size_t(frame.width) * frame.height * 4)
+        throw std::runtime_error("lightmap codec: packed frame must be " + std::to_string(frame_width()) + "x" +
+                                 std::to_string(frame_height()) + " RGBA, got " + std::to_string(frame.width) + "x" +
+                                 std::to_string(frame.height));
+    const Yuv420 yuv = rgb_to_yuv420(frame);
+    x264_picture_t& pic = impl_->pic;
+    const int w = frame.width, h = frame.height;
+    for (int plane = 0; plane < 3; ++plane) {
+        const std::vector<std::uint8_t>& src = plane == 0 ? yuv.y : plane == 1 ? yuv.u : yuv.v;
+        const int pw = plane == 0 ? w : w / 2, ph = plane == 0 ? h : h / 2;
+        for (int y = 0; y < ph; ++y)
+            std::memcpy(pic.img.plane[plane] + std::size_t(y) * pic.img.i_stride[plane], &src[std::size_t(y) * pw], pw);
+    }
+    pic.i_type = (force_key || frames_ == 0) ? X264_TYPE_IDR : X264_TYPE_AUTO;
+    pic.i_pts = frames_;
+
+    x264_nal_t* nals = nullptr;
+    int count = 0;
+    x264_picture_t out_pic;
+    impl_->last_error.clear();
+    const int bytes = x264_encoder_encode(impl_->enc, &nals, &count, &pic, &out_pic);
+    if (bytes < 0) throw std::runtime_error(impl_->why("x264_encoder_encode failed on frame " + std::to_string(frames_)));
+    if (bytes == 0 || count == 0)
+        throw std::runtime_error("lightmap codec: x264 delayed frame " + std::to_string(frames_) +
+                                 " (zero-latency settings not in effect)");
+    if (out_pic.i_pts != frames_)
+        throw std::runtime_error("lightmap codec: x264 returned frame " + std::to_string(out_pic.i_pts) +
+                                 " for input " + std::to_string(frames_));
+    std::vector<std::uint8_t> au;
+    au.reserve(static_cast<std::size_t>(bytes));
+    append_nals(au, nals, count);
+    if (is_key) *is_key = out_pic.b_keyframe != 0;
+    ++frames_;
+    return au;
+}
+
+std::string LightmapEncoder::hello_json() const {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "{\"codec\":\"%s\",\"codedWidth\":%d,\"codedHeight\":%d,\"lightmapSize\":%d,"
+                  "\"frameLayout\":\"rgb_left_alpha_right\",\"toneCurve\":%s,"
+                  "\"colour\":{\"matrix\":\"bt709\",\"primaries\":\"bt709\",\"transfer\":\"iec61966-2-1\","
+                  "\"fullRange\":%s}}",
+                  codec_string_.c_str(), frame_width(), frame_height(), size_, curve_.json().c_str(),
+                  ColourTags::full_range ? "true" : "false");
+    return buf;
+}
+
+}  // namespace lc

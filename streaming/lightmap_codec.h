@@ -1,0 +1,131 @@
+// Lightmap video codec: an HDR RGBA lightmap as one H.264 stream (libx264)
+// that a browser decodes with WebCodecs. See docs/codec.md.
+//
+//   1. Tone curve (ToneCurve): linear HDR -> [0,1], invertible, parameters
+//      sent to the client in the stream's hello (LightmapEncoder::hello_json).
+//   2. Frame layout (pack_lightmap): an N x N lightmap becomes a 2N x N 8-bit
+//      RGB frame; left half = curve(RGB), right half = curve(A) as grey.
+//   3. Colour conversion (rgb_to_yuv420): BT.709 matrix, full range, 4:2:0
+//      with 2x2 box-averaged chroma. The VUI says the same (matrix BT.709,
+//      primaries BT.709, transfer IEC 61966-2-1 (sRGB), full range).
+//   4. LightmapEncoder: libx264, low latency (no B-frames, no lookahead, one
+//      thread), SPS/PPS repeated at each IDR, Annex-B output, one access unit
+//      out per frame in.
+#pragma once
+
+#include "engine/image_io.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lc {
+
+// v = log(1 + exposure*L) / log(1 + exposure*white), clamped to [0,1];
+// inverse L = (exp(v * log(1 + exposure*white)) - 1) / exposure.
+// NaN, negative and -inf map to 0; values above white (and +inf) to 1.
+struct ToneCurve {
+    float exposure = 1.0f;   // > 0; larger gives dark values more code values
+    float white = 64.0f;     // > 0; linear value mapped to 1.0
+    float encode(float linear) const;
+    float decode(float v) const;   // v outside [0,1] is clamped first
+    // {"type":"log1p","exposure":1,"white":64}: the hello's tone_curve object
+    // (proto::Hello::tone_curve = nlohmann::json::parse(curve.json())).
+    std::string json() const;
+    // Throws std::runtime_error if exposure or white is not finite and > 0.
+    void validate() const;
+};
+
+// 8-bit planar YUV 4:2:0, full range; chroma planes are (width/2) x (height/2).
+struct Yuv420 {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> y, u, v;
+};
+
+// The frame for an N x N lightmap (N even, 16..4096): width 2N, height N.
+// Texel (x, y) of the lightmap -> frame pixel (x, y) = curve(R, G, B) and
+// frame pixel (N + x, y) = (curve(A), curve(A), curve(A)). Each channel is
+// round(255 * curve(value)). The frame's alpha is 255.
+// Throws std::runtime_error for a non-square, odd or out-of-range lightmap.
+ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve);
+// Inverse of pack_lightmap: RGB from the left half, A from the right half's
+// G (the luma-heaviest channel, so the one least touched by chroma error).
+// rgba: frame_width x frame_height pixels, 4 bytes each (alpha ignored).
+FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve);
+inline FloatImage unpack_lightmap(const ByteImage& frame, const ToneCurve& curve) {
+    return unpack_lightmap(frame.rgba.data(), frame.width, frame.height, curve);
+}
+
+// BT.709 full range: Y = 0.2126 R + 0.7152 G + 0.0722 B, Cb = 128 + (B - Y) / 1.8556,
+// Cr = 128 + (R - Y) / 1.5748 (8-bit values); chroma is the mean over each 2x2 block.
+// Width and height must be even.
+Yuv420 rgb_to_yuv420(const ByteImage& rgb);
+// The inverse with nearest (replicated) chroma; strides in bytes per row.
+ByteImage yuv420_to_rgb(const std::uint8_t* y, int y_stride, const std::uint8_t* u, int u_stride,
+                        const std::uint8_t* v, int v_stride, int width, int height);
+
+struct CodecOptions {
+    int bitrate_kbps = 0;        // 0: constant quality (crf); > 0: ABR capped by a one-frame VBV
+    float crf = 18.0f;           // used when bitrate_kbps == 0
+    int fps = 30;                // nominal rate: timestamps, rate control, level
+    int keyint = 0;              // > 0: an IDR at least every keyint frames; 0: only forced ones
+    const char* preset = "veryfast";   // x264 preset (speed/size trade-off)
+};
+
+// The VUI tags written into the SPS (H.273 code points).
+struct ColourTags {
+    static constexpr int matrix = 1;        // BT.709
+    static constexpr int primaries = 1;     // BT.709
+    static constexpr int transfer = 13;     // IEC 61966-2-1 (sRGB): the canvas' own, so no conversion
+    static constexpr bool full_range = true;
+};
+
+// H.264 level_idc (e.g. 40 for 4.0) for a width x height stream at fps:
+// the lowest level from 3.1 up whose frame size, macroblock rate and
+// dimension limits hold. Throws std::runtime_error if none up to 5.2 does.
+int h264_level_for(int width, int height, int fps);
+
+class LightmapEncoder {
+public:
+    // Opens libx264 for a lightmap_size x lightmap_size lightmap (even,
+    // 16..4096). Throws std::runtime_error with x264's complaint on failure.
+    LightmapEncoder(int lightmap_size, const CodecOptions& options = {}, const ToneCurve& curve = {});
+    ~LightmapEncoder();
+    LightmapEncoder(const LightmapEncoder&) = delete;
+    LightmapEncoder& operator=(const LightmapEncoder&) = delete;
+
+    // Encodes one frame and returns its whole Annex-B access unit (never
+    // empty: zero latency, output order = input order). force_key makes it an
+    // IDR preceded by SPS and PPS; use it for the first frame a client gets
+    // (join) or after it fell behind. The first frame is always an IDR.
+    // Call it only when texels changed; nothing is sent otherwise.
+    std::vector<std::uint8_t> encode(const FloatImage& lightmap, bool force_key, bool* is_key = nullptr);
+    // Same, from a frame already made by pack_lightmap with this curve.
+    std::vector<std::uint8_t> encode_packed(const ByteImage& frame, bool force_key, bool* is_key = nullptr);
+
+    // "avc1.PPCCLL" from the SPS actually emitted (profile, constraints, level).
+    const std::string& codec_string() const { return codec_string_; }
+    int frame_width() const { return 2 * size_; }
+    int frame_height() const { return size_; }
+    int lightmap_size() const { return size_; }
+    const ToneCurve& curve() const { return curve_; }
+    std::int64_t frames_encoded() const { return frames_; }
+    // What the client needs before the first frame, as one JSON object (for
+    // logs and tools; the wire hello is proto::Hello, fed from codec_string(),
+    // frame_width/height() and curve().json()):
+    // {"codec":"avc1.640028","codedWidth":..,"codedHeight":..,"lightmapSize":..,
+    //  "frameLayout":"rgb_left_alpha_right","toneCurve":{"type":"log1p","exposure":..,"white":..},
+    //  "colour":{"matrix":"bt709","primaries":"bt709","transfer":"iec61966-2-1","fullRange":true}}
+    std::string hello_json() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    int size_ = 0;
+    ToneCurve curve_;
+    std::string codec_string_;
+    std::int64_t frames_ = 0;
+};
+
+}  // namespace lc
