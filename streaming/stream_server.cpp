@@ -1,0 +1,260 @@
+#include "streaming/stream_server.h"
+
+#include <libwebsockets.h>
+
+#include <cstring>
+#include <stdexcept>
+
+namespace lc {
+namespace {
+
+// What lws keeps per connection: our client id (0 = not a WebSocket client).
+struct SessionData {
+    int client;
+    bool status_pending;
+};
+
+StreamServer* server_of(lws* wsi) {
+    return static_cast<StreamServer*>(lws_context_user(lws_get_context(wsi)));
+}
+
+int ws_callback(lws* wsi, lws_callback_reasons reason, void* user, void* in, std::size_t len) {
+    StreamServer* s = server_of(wsi);
+    return s ? s->on_ws_event(wsi, reason, user, in, len) : 0;
+}
+
+int http_callback(lws* wsi, lws_callback_reasons reason, void* user, void* in, std::size_t len) {
+    StreamServer* s = server_of(wsi);
+    if (s && s->on_http_event(wsi, reason, user, in, len) != 0) return -1;
+    return lws_callback_http_dummy(wsi, reason, user, in, len);
+}
+
+}  // namespace
+
+struct StreamServer::Impl {
+    lws_protocols protocols[3] = {};
+    lws_http_mount status_mount = {}, scene_mount = {}, web_mount = {};
+    lws_protocol_vhost_options mimetypes[8] = {};
+};
+
+StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
+    : options_(std::move(options)), hooks_(std::move(hooks)), impl_(std::make_unique<Impl>()) {
+    lws_set_log_level(LLL_ERR, nullptr);
+    web_root_ = std::filesystem::absolute(options_.web_root).string();
+    scene_root_ = std::filesystem::absolute(options_.scene_root).string();
+    Impl& m = *impl_;
+    m.protocols[0] = {"http", http_callback, sizeof(SessionData), 0, 0, nullptr, 0};
+    m.protocols[1] = {"lightcast.v1", ws_callback, sizeof(SessionData), 4096, 0, nullptr, 0};
+    static const char* const kTypes[][2] = {{".gltf", "model/gltf+json"}, {".glb", "model/gltf-binary"},
+                                            {".bin", "application/octet-stream"}, {".json", "application/json"},
+                                            {".mjs", "text/javascript"}, {".wasm", "application/wasm"},
+                                            {".exr", "image/x-exr"}, {".glsl", "text/plain"}};
+    for (int i = 0; i < 8; ++i) {
+        m.mimetypes[i].name = kTypes[i][0];
+        m.mimetypes[i].value = kTypes[i][1];
+        m.mimetypes[i].next = i + 1 < 8 ? &m.mimetypes[i + 1] : nullptr;
+    }
+    m.web_mount.mountpoint = "/";
+    m.web_mount.mountpoint_len = 1;
+    m.web_mount.origin = web_root_.c_str();
+    m.web_mount.def = "index.html";
+    m.web_mount.origin_protocol = LWSMPRO_FILE;
+    m.web_mount.extra_mimetypes = &m.mimetypes[0];
+    m.scene_mount = m.web_mount;
+    m.scene_mount.mountpoint = "/scene";
+    m.scene_mount.mountpoint_len = 6;
+    m.scene_mount.origin = scene_root_.c_str();
+    m.scene_mount.def = "scene.gltf";
+    m.scene_mount.mount_next = &m.web_mount;
+    m.status_mount.mountpoint = "/status";
+    m.status_mount.mountpoint_len = 7;
+    m.status_mount.origin = "http";
+    m.status_mount.origin_protocol = LWSMPRO_CALLBACK;
+    m.status_mount.mount_next = &m.scene_mount;
+
+    lws_context_creation_info info = {};
+    info.port = options_.port;   // 0: the kernel picks a free port
+    info.iface = options_.bind.c_str();
+    info.protocols = m.protocols;
+    info.mounts = &m.status_mount;
+    info.user = this;
+    info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
+    context_ = lws_create_context(&info);
+    if (!context_)
+        throw std::runtime_error("cannot listen on " + options_.bind + ":" + std::to_string(options_.port) +
+                                 " (port in use or address not local?)");
+    lws_vhost* vh = lws_get_vhost_by_name(context_, "default");
+    port_ = vh ? lws_get_vhost_listen_port(vh) : options_.port;
+}
+
+StreamServer::~StreamServer() {
+    if (context_) lws_context_destroy(context_);
+}
+
+void StreamServer::service(int timeout_ms) {
+    // lws_service with a timeout returns early on activity; 0 = poll once.
+    lws_service(context_, timeout_ms);
+}
+
+void StreamServer::enqueue(Client& c, const void* data, std::size_t size, bool binary, bool frame) {
+    Outgoing out;
+    out.bytes.resize(LWS_PRE + size);
+    std::memcpy(out.bytes.data() + LWS_PRE, data, size);
+    out.binary = binary;
+    out.frame = frame;
+    c.queue.push_back(std::move(out));
+    lws_callback_on_writable(c.wsi);
+}
+
+void StreamServer::send_text(int client, std::string text) {
+    auto it = clients_.find(client);
+    if (it != clients_.end()) enqueue(it->second, text.data(), text.size(), false, false);
+}
+
+void StreamServer::broadcast_frame(const std::vector<std::uint8_t>& frame, bool key) {
+    for (auto& [id, c] : clients_) {
+        if (c.close_code) continue;
+        std::size_t queued = 0;
+        for (const Outgoing& o : c.queue) queued += o.frame;
+        if (queued >= static_cast<std::size_t>(options_.max_queued_frames)) {
+            // It stopped reading: drop what it has not taken, resync on a key frame.
+            std::deque<Outgoing> kept;
+            for (Outgoing& o : c.queue)
+                if (!o.frame) kept.push_back(std::move(o));
+            frames_dropped_ += queued;
+            c.queue = std::move(kept);
+            c.needs_key = true;
+        }
+        if (c.needs_key && !key) continue;
+        c.needs_key = false;
+        enqueue(c, frame.data(), frame.size(), true, true);
+    }
+}
+
+bool StreamServer::any_client_needs_key() const {
+    for (const auto& [id, c] : clients_)
+        if (c.needs_key && !c.close_code) return true;
+    return false;
+}
+
+void StreamServer::close_client(int client, int code, std::string reason) {
+    auto it = clients_.find(client);
+    if (it == clients_.end()) return;
+    it->second.close_code = code;
+    it->second.close_reason = std::move(reason);
+    lws_callback_on_writable(it->second.wsi);
+}
+
+void StreamServer::shutdown(int timeout_ms) {
+    for (auto& [id, c] : clients_) close_client(id, LWS_CLOSE_STATUS_GOINGAWAY, "server shutting down");
+    for (int waited = 0; !clients_.empty() && waited < timeout_ms; waited += 10) service(10);
+}
+
+int StreamServer::write_next(Client& c) {
+    if (c.close_code && c.queue.empty()) {
+        lws_close_reason(c.wsi, static_cast<lws_close_status>(c.close_code),
+                         reinterpret_cast<unsigned char*>(c.close_reason.data()), c.close_reason.size());
+        return -1;
+    }
+    if (c.queue.empty()) return 0;
+    Outgoing& o = c.queue.front();
+    const std::size_t size = o.bytes.size() - LWS_PRE;
+    const int written = lws_write(c.wsi, o.bytes.data() + LWS_PRE, size, o.binary ? LWS_WRITE_BINARY : LWS_WRITE_TEXT);
+    if (written < static_cast<int>(size)) return -1;
+    bytes_sent_ += size;
+    frames_sent_ += o.frame;
+    c.queue.pop_front();
+    if (!c.queue.empty() || c.close_code) lws_callback_on_writable(c.wsi);
+    return 0;
+}
+
+int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::size_t len) {
+    auto* session = static_cast<SessionData*>(user);
+    switch (reason) {
+        case LWS_CALLBACK_ESTABLISHED: {
+            if (static_cast<int>(clients_.size()) >= options_.max_clients) {
+                const char why[] = "too many clients";
+                lws_close_reason(wsi, static_cast<lws_close_status>(1013), (unsigned char*)why, sizeof(why) - 1);
+                session->client = 0;
+                return -1;
+            }
+            const int id = next_id_++;
+            session->client = id;
+            Client& c = clients_[id];
+            c.wsi = wsi;
+            c.id = id;
+            if (hooks_.on_open) {
+                const std::string hello = hooks_.on_open(id);
+                enqueue(c, hello.data(), hello.size(), false, false);
+            }
+            return 0;
+        }
+        case LWS_CALLBACK_RECEIVE: {
+            auto it = clients_.find(session->client);
+            if (it == clients_.end()) return -1;
+            Client& c = it->second;
+            if (c.close_code) return 0;
+            if (lws_is_first_fragment(wsi)) {
+                c.rx.clear();
+                c.rx_binary = lws_frame_is_binary(wsi);
+            }
+            if (c.rx.size() + len > options_.max_message_bytes) {
+                c.rx.clear();
+                close_client(c.id, LWS_CLOSE_STATUS_MESSAGE_TOO_LARGE, "message too large");
+                return 0;
+            }
+            c.rx.append(static_cast<const char*>(in), len);
+            if (lws_is_final_fragment(wsi) && !lws_remaining_packet_payload(wsi)) {
+                const std::string message = std::move(c.rx);
+                c.rx.clear();
+                if (c.rx_binary) {
+                    if (hooks_.on_binary) hooks_.on_binary(c.id, message);
+                } else if (hooks_.on_text) {
+                    hooks_.on_text(c.id, message);
+                }
+            }
+            return 0;
+        }
+        case LWS_CALLBACK_SERVER_WRITEABLE: {
+            auto it = clients_.find(session->client);
+            if (it == clients_.end()) return -1;
+            return write_next(it->second);
+        }
+        case LWS_CALLBACK_CLOSED: {
+            auto it = clients_.find(session->client);
+            if (it != clients_.end()) {
+                const int id = it->first;
+                clients_.erase(it);
+                if (hooks_.on_close) hooks_.on_close(id);
+            }
+            return 0;
+        }
+        default:
+            return 0;
+    }
+}
+
+int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t) {
+    auto* session = static_cast<SessionData*>(user);
+    if (reason == LWS_CALLBACK_HTTP) {
+        // Only the /status mount reaches here with a path (files are served by lws).
+        const char* path = static_cast<const char*>(in);
+        (void)path;
+        session->status_pending = true;
+        std::string body = hooks_.status_json ? hooks_.status_json() : "{}";
+        unsigned char buffer[LWS_PRE + 1024];
+        unsigned char *p = buffer + LWS_PRE, *end = buffer + sizeof(buffer);
+        if (lws_add_http_common_headers(wsi, HTTP_STATUS_OK, "application/json", body.size(), &p, end) ||
+            lws_finalize_write_http_header(wsi, buffer + LWS_PRE, &p, end))
+            return 1;
+        std::vector<unsigned char> out(LWS_PRE + body.size());
+        std::memcpy(out.data() + LWS_PRE, body.data(), body.size());
+        if (lws_write(wsi, out.data() + LWS_PRE, body.size(), LWS_WRITE_HTTP_FINAL) < static_cast<int>(body.size()))
+            return 1;
+        if (lws_http_transaction_completed(wsi)) return 1;
+        return 0;
+    }
+    return 0;
+}
+
+}  // namespace lc

@@ -1,0 +1,102 @@
+// One port for everything: HTTP serves the web page, the atlased scene and a
+// status endpoint; a WebSocket (subprotocol lightcast.v1) carries JSON control
+// messages and binary lightmap frames. Single-threaded: the owner calls
+// service() between frames. No GL and no GI here: the owner decides what to
+// send (streaming never includes GL headers).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+struct lws;
+struct lws_context;
+
+namespace lc {
+
+struct StreamServerOptions {
+    std::string bind = "127.0.0.1";
+    int port = 8080;                      // 0: any free port (see StreamServer::port())
+    std::filesystem::path web_root;       // served at /
+    std::filesystem::path scene_root;     // served at /scene/
+    std::size_t max_message_bytes = 64 * 1024;   // larger client messages close the socket (1009)
+    int max_clients = 64;                 // more are refused (close 1013, try again later)
+    int max_queued_frames = 3;            // a client further behind drops them and resyncs on a key frame
+};
+
+struct StreamServerHooks {
+    std::function<std::string(int client)> on_open;                 // returns the hello text
+    std::function<void(int client, std::string_view text)> on_text; // a complete client text message
+    std::function<void(int client, std::string_view bytes)> on_binary;  // clients send none in v1
+    std::function<void(int client)> on_close;
+    std::function<std::string()> status_json;                       // GET /status
+};
+
+class StreamServer {
+public:
+    StreamServer(StreamServerOptions options, StreamServerHooks hooks);
+    ~StreamServer();
+    StreamServer(const StreamServer&) = delete;
+    StreamServer& operator=(const StreamServer&) = delete;
+
+    int port() const { return port_; }
+    // Runs the network for up to `timeout_ms` (0: only what is ready).
+    void service(int timeout_ms);
+
+    void send_text(int client, std::string text);
+    // Queues a lightmap frame for every client. A client waiting for a key frame
+    // (new, or resyncing) only receives key frames.
+    void broadcast_frame(const std::vector<std::uint8_t>& frame, bool key);
+    bool any_client_needs_key() const;
+    void close_client(int client, int code, std::string reason);
+    // Sends a close frame (1001 going away) to every client and services the
+    // network until they are gone or `timeout_ms` passed.
+    void shutdown(int timeout_ms = 1000);
+
+    std::size_t client_count() const { return clients_.size(); }
+    std::uint64_t frames_sent() const { return frames_sent_; }
+    std::uint64_t bytes_sent() const { return bytes_sent_; }
+    std::uint64_t frames_dropped() const { return frames_dropped_; }
+
+    // lws glue (public for the C callbacks).
+    int on_ws_event(lws* wsi, int reason, void* user, void* in, std::size_t len);
+    int on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t len);
+
+private:
+    struct Outgoing {
+        std::vector<unsigned char> bytes;   // LWS_PRE headroom, then the message
+        bool binary = false;
+        bool frame = false;
+    };
+    struct Client {
+        lws* wsi = nullptr;
+        int id = 0;
+        std::deque<Outgoing> queue;
+        std::string rx;
+        bool rx_binary = false;
+        bool needs_key = true;
+        int close_code = 0;
+        std::string close_reason;
+    };
+    void enqueue(Client& c, const void* data, std::size_t size, bool binary, bool frame);
+    int write_next(Client& c);
+
+    StreamServerOptions options_;
+    StreamServerHooks hooks_;
+    lws_context* context_ = nullptr;
+    int port_ = 0;
+    int next_id_ = 1;
+    std::map<int, Client> clients_;
+    std::string web_root_, scene_root_;
+    std::uint64_t frames_sent_ = 0, bytes_sent_ = 0, frames_dropped_ = 0;
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lc
