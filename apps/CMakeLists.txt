@@ -4,8 +4,9 @@ add_library(lc_cli STATIC
   common/gi_setup.cpp
   common/session.cpp
   common/svg_plot.cpp
+  common/render_server.cpp
 )
-target_link_libraries(lc_cli PUBLIC lc_gi)
+target_link_libraries(lc_cli PUBLIC lc_gi lc_streaming)
 
 add_executable(lightcast
   lightcast/main.cpp
@@ -14,5 +15,7 @@ add_executable(lightcast
   lightcast/cmd_bake.cpp
   lightcast/cmd_session.cpp
   lightcast/cmd_bench.cpp
+  lightcast/cmd_serve.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
+target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web")

@@ -42,7 +42,7 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
     const int height = std::max(1, static_cast<int>(std::lround(width / aspect)));
     if (height != depth_height_ || !depth_maps_) {
         depth_maps_ = Texture::create(GL_TEXTURE_2D_ARRAY);
-        glTextureStorage3D(depth_maps_.id(), 1, GL_DEPTH_COMPONENT32F, width, height, 3);
+        glTextureStorage3D(depth_maps_.id(), 1, GL_DEPTH_COMPONENT32F, width, height, kMaxMarkCameras);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -85,7 +85,7 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
                      const std::vector<CameraPose>& cameras, GLuint stale, StageTimer* timer) {
     StageScope stage(timer, "mark");
     const bool use_cameras = plan.mark_visible && !cameras.empty();
-    if (use_cameras) render_depth_maps(scene, std::vector<CameraPose>(cameras.begin(), cameras.begin() + std::min<std::size_t>(3, cameras.size())));
+    if (use_cameras) render_depth_maps(scene, std::vector<CameraPose>(cameras.begin(), cameras.begin() + std::min<std::size_t>(kMaxMarkCameras, cameras.size())));
     mark_program_.use();
     mark_program_.set("u_resolution", resolution_);
     mark_program_.set("u_camera_count", use_cameras ? static_cast<int>(view_proj_.size()) : 0);

@@ -17,6 +17,9 @@
 namespace lc {
 
 constexpr std::uint8_t kMarkSpecular = 1, kMarkDiffuse = 2;
+// Cameras one marking pass takes: the union over clients of their current
+// and predicted poses (the server fills it, current poses first).
+constexpr std::size_t kMaxMarkCameras = 8;
 
 struct MarkerOptions {
     int depth_width = 320;       // depth map size per camera (aspect follows the camera)
@@ -28,7 +31,8 @@ class VrlmMarker {
 public:
     VrlmMarker(int lightmap_resolution, const MarkerOptions& options = {});
 
-    // Marks for `plan`. `cameras` (1 to 3 poses) are used when plan.mark_visible.
+    // Marks for `plan`. `cameras` (1 to kMaxMarkCameras poses; more are ignored)
+    // are used when plan.mark_visible.
     void run(const GpuScene& scene, const TexelGBuffer& tsg, const FramePlan& plan,
              const std::vector<CameraPose>& cameras, GLuint stale, StageTimer* timer = nullptr);
 

@@ -1,7 +1,8 @@
 // VRLM marking: writes the Markmap (R8UI; bit 0 = needs specular, bit 1 =
 // needs diffuse) for every texel. A valid texel is visible when its surface
-// point projects inside one of the three cameras (current + two predicted)
-// and its distance is within the threshold of that camera's depth map:
+// point projects inside one of the cameras
+// and its distance is within the threshold of that camera's depth map (up to
+// 8 cameras: the current and predicted ones of every client):
 //   d <= d_map + u_depth_bias + d * u_depth_slope
 // (the slope covers a few depth-map pixels of surface at distance d).
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -13,8 +14,8 @@ layout(r8ui, binding = 1) uniform readonly uimage2D u_stale;      // 1 = diffuse
 
 uniform int u_resolution;
 uniform int u_camera_count;
-uniform mat4 u_view_proj[3];
-uniform vec2 u_near_far[3];
+uniform mat4 u_view_proj[8];
+uniform vec2 u_near_far[8];
 uniform float u_depth_bias;
 uniform float u_depth_slope;
 uniform int u_all;               // mark every valid texel for both parts (scene load)

@@ -2,6 +2,7 @@
 
 #include <libwebsockets.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -32,6 +33,7 @@ int http_callback(lws* wsi, lws_callback_reasons reason, void* user, void* in, s
 }  // namespace
 
 struct StreamServer::Impl {
+    lws_sorted_usec_list_t wake = {};   // bounds how long one service() may sleep
     lws_protocols protocols[3] = {};
     lws_http_mount status_mount = {}, scene_mount = {}, web_mount = {};
     lws_protocol_vhost_options mimetypes[8] = {};
@@ -92,8 +94,11 @@ StreamServer::~StreamServer() {
 }
 
 void StreamServer::service(int timeout_ms) {
-    // lws_service with a timeout returns early on activity; 0 = poll once.
-    lws_service(context_, timeout_ms);
+    // lws_service ignores its timeout and sleeps until an event: schedule a
+    // wake-up so the owner gets control back for its next frame.
+    lws_sul_schedule(context_, 0, &impl_->wake, [](lws_sorted_usec_list_t*) {},
+                     static_cast<lws_usec_t>(std::max(timeout_ms, 0)) * 1000);
+    lws_service(context_, 0);
 }
 
 void StreamServer::enqueue(Client& c, const void* data, std::size_t size, bool binary, bool frame) {
@@ -237,9 +242,14 @@ int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::s
 int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t) {
     auto* session = static_cast<SessionData*>(user);
     if (reason == LWS_CALLBACK_HTTP) {
-        // Only the /status mount reaches here with a path (files are served by lws).
-        const char* path = static_cast<const char*>(in);
-        (void)path;
+        // Requests no file mount answered land here: /status, or a 404. lws's
+        // file mounts already refuse paths that climb out of their folder.
+        (void)in;
+        char uri[256] = {};
+        if (lws_hdr_copy(wsi, uri, sizeof(uri), WSI_TOKEN_GET_URI) < 0 || std::strcmp(uri, "/status") != 0) {
+            if (lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, nullptr)) return 1;
+            return lws_http_transaction_completed(wsi) ? 1 : 0;
+        }
         session->status_pending = true;
         std::string body = hooks_.status_json ? hooks_.status_json() : "{}";
         unsigned char buffer[LWS_PRE + 1024];

@@ -46,7 +46,7 @@ public:
     StreamServer& operator=(const StreamServer&) = delete;
 
     int port() const { return port_; }
-    // Runs the network for up to `timeout_ms` (0: only what is ready).
+    // Runs the network: handles what is ready, sleeping at most `timeout_ms`.
     void service(int timeout_ms);
 
     void send_text(int client, std::string text);

@@ -40,8 +40,10 @@ inline int connect_tcp(int port) {
     return fd;
 }
 
-// One HTTP GET; returns the status code and the body.
-inline std::pair<int, std::string> http_get(int port, const std::string& path, int timeout_ms = 5000) {
+// One HTTP GET; returns the status code and the body. `pump` runs the server
+// meanwhile (tests drive a single-threaded server).
+template <class Pump>
+std::pair<int, std::string> http_get(int port, const std::string& path, Pump pump, int timeout_ms = 5000) {
     const int fd = connect_tcp(port);
     const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
     ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
@@ -49,8 +51,9 @@ inline std::pair<int, std::string> http_get(int port, const std::string& path, i
     char buf[65536];
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
     while (std::chrono::steady_clock::now() < deadline) {
+        pump();
         pollfd p{fd, POLLIN, 0};
-        if (::poll(&p, 1, 50) <= 0) continue;
+        if (::poll(&p, 1, 5) <= 0) continue;
         const ssize_t n = ::recv(fd, buf, sizeof(buf), 0);
         if (n <= 0) break;
         response.append(buf, n);

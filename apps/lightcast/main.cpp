@@ -19,6 +19,7 @@ constexpr const char* kHelp =
     "space and streams it to web clients.\n"
     "\n"
     "commands:\n"
+    "  serve    the render server: HTTP + WebSocket, H.264 lightmap stream (the main job)\n"
     "  render   render a scene (direct light + optional GI) to PNG or EXR (native reference client)\n"
     "  atlas    build the lightmap atlas (TEXCOORD_1) and write the scene as glTF\n"
     "  bake     compute the whole lightmap (voxel cone tracing in texture space) to EXR\n"
@@ -33,7 +34,7 @@ struct Command {
     int (*run)(int, char**);
 };
 
-constexpr Command kCommands[] = {{"render", lc::run_render}, {"atlas", lc::run_atlas}, {"bake", lc::run_bake},
+constexpr Command kCommands[] = {{"serve", lc::run_serve}, {"render", lc::run_render}, {"atlas", lc::run_atlas}, {"bake", lc::run_bake},
                                {"session", lc::run_session_command}, {"bench", lc::run_bench}};
 
 }  // namespace

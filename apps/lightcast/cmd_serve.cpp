@@ -1,0 +1,92 @@
+// lightcast serve: the headless render server.
+#include "apps/common/cli_args.h"
+#include "apps/common/gi_setup.h"
+#include "apps/common/render_server.h"
+#include "apps/common/scene_setup.h"
+#include "apps/lightcast/commands.h"
+#include "engine/log.h"
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+
+namespace lc {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+}  // namespace
+
+int run_serve(int argc, char** argv) {
+    ArgParser args("lightcast serve [options]",
+                   "Runs the headless render server: loads and atlases the scene, computes the first\n"
+                   "lightmap, then serves until SIGINT/SIGTERM on one port: HTTP for the web page (web/),\n"
+                   "the atlased scene (/scene/scene.gltf) and /status (JSON), and the lightcast.v1\n"
+                   "WebSocket (/ws) with H.264 lightmap frames. Clients' cameras drive VRLM; light edits\n"
+                   "need --token. The protocol is in docs/protocol.md.");
+    add_scene_options(args);
+    add_gl_option(args);
+    add_gi_options(args);
+    args.option("--bind", "ADDR", "address to listen on", "127.0.0.1")
+        .option("--port", "P", "port (0: any free port)", "8080")
+        .option("--fps", "F", "server frames per second", "30")
+        .option("--bitrate", "KBPS", "target bitrate in kbit/s (default: constant quality --crf)")
+        .option("--crf", "Q", "x264 constant quality (lower is better)", "18")
+        .option("--token", "T", "secret that light edits must carry (default: edits refused)")
+        .option("--fill-rows", "N", "fill budget: lightmap rows swept for stale texels per frame", "64")
+        .option("--max-clients", "N", "more WebSocket clients are refused (close 1013)", "64")
+        .option("--max-message-bytes", "B", "larger client messages close the socket (1009)", "65536")
+        .option("--web-root", "DIR", "folder served at /", LIGHTCAST_WEB_DIR)
+        .option("--scene-dir", "DIR", "where the atlased scene is written and served from /scene/",
+                "(a fresh temporary folder)");
+    if (!args.parse(argc, argv)) {
+        std::fputs(args.help().c_str(), stdout);
+        return 0;
+    }
+    RenderServerOptions o;
+    o.bake = bake_options_from_args(args);
+    if (o.bake.lightmap % 2) throw UsageError("--lightmap must be even for the video frame");
+    o.fps = parse_float("--fps", args.require("--fps"));
+    if (!(o.fps > 0.0 && o.fps <= 240.0)) throw UsageError("--fps must be in (0, 240]");
+    o.codec.fps = static_cast<int>(std::lround(o.fps));
+    if (auto b = args.get("--bitrate")) o.codec.bitrate_kbps = parse_int("--bitrate", *b, 10, 1000000);
+    o.codec.crf = parse_float("--crf", args.require("--crf"));
+    o.token = args.get_or("--token", "");
+    o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
+    o.network.bind = args.require("--bind");
+    o.network.port = parse_int("--port", args.require("--port"), 0, 65535);
+    o.network.max_clients = parse_int("--max-clients", args.require("--max-clients"), 1, 10000);
+    o.network.max_message_bytes =
+        static_cast<std::size_t>(parse_int("--max-message-bytes", args.require("--max-message-bytes"), 256, 1 << 26));
+    o.network.web_root = args.require("--web-root");
+    std::string scene_dir = args.require("--scene-dir");
+    if (scene_dir == "(a fresh temporary folder)") {
+        char pattern[] = "/tmp/lightcast-scene-XXXXXX";
+        if (!mkdtemp(pattern)) throw std::runtime_error("cannot create a temporary folder");
+        scene_dir = pattern;
+    }
+    o.network.scene_root = scene_dir;
+
+    Scene scene = load_scene_from_args(args);
+    atlas_for_lightmap(scene, o.bake.lightmap);
+    GlContextOptions gl;
+    gl.backend = gl_backend_from_args(args);
+    gl.visible = false;
+    auto context = GlContext::create(gl);
+    log_info("GL: ", context->describe());
+    log_info("computing the first lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ", ", o.bake.voxels, "^3 voxels)...");
+    RenderServer server(scene, o);
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::printf("lightcast serving %s on http://%s:%d/ (WebSocket /ws, status /status); Ctrl-C stops\n",
+                scene.source.c_str(), o.network.bind.c_str(), server.port());
+    std::fflush(stdout);
+    while (!g_stop) server.step(5);
+    log_info("shutting down: closing ", server.clients(), " client(s)");
+    server.shutdown();
+    return 0;
+}
+
+}  // namespace lc

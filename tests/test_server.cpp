@@ -1,0 +1,270 @@
+// The render server end to end: a real server on a free 127.0.0.1 port, real
+// WebSocket clients (tests/ws_test_client.h), frames decoded with libavcodec.
+#include "apps/common/render_server.h"
+#include "engine/atlas.h"
+#include "engine/scene_loader.h"
+#include "tests/gl_fixture.h"
+#include "tests/h264_decoder.h"
+#include "tests/temp_dir.h"
+#include "tests/ws_test_client.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+using namespace lc;
+using test::WsMessage;
+using test::WsTestClient;
+
+namespace {
+
+struct ServerFixture {
+    test::TempDir dir;
+    Scene scene;
+    std::unique_ptr<RenderServer> server;
+
+    explicit ServerFixture(const std::string& token = "secret", int max_clients = 64) {
+        test::gl_context();
+        scene = load_scene("builtin:cornell");
+        AtlasOptions atlas;
+        atlas.resolution = 64;
+        atlas_scene(scene, atlas);
+        RenderServerOptions o;
+        o.bake.lightmap = 64;
+        o.bake.voxels = 32;
+        o.fill_rows_per_frame = 32;
+        o.fps = 200.0;   // frames as fast as the tests pump
+        o.token = token;
+        o.network.port = 0;
+        o.network.web_root = dir.path();
+        o.network.scene_root = dir / "scene";
+        o.network.max_clients = max_clients;
+        o.network.max_message_bytes = 4096;
+        server = std::make_unique<RenderServer>(scene, o);
+    }
+    auto pump() { return [this] { server->step(1); }; }
+};
+
+proto::Hello expect_hello(WsTestClient& c, ServerFixture& f) {
+    const auto m = c.receive(f.pump());
+    REQUIRE(m);
+    REQUIRE(m->opcode == 1);
+    auto parsed = proto::parse_server_message(m->text());
+    REQUIRE(std::holds_alternative<proto::ServerMessage>(parsed));
+    const auto& msg = std::get<proto::ServerMessage>(parsed);
+    REQUIRE(std::holds_alternative<proto::Hello>(msg));
+    return std::get<proto::Hello>(msg);
+}
+
+// The next binary frame, parsed (text messages in between are returned in `texts`).
+std::optional<std::pair<proto::FrameHeader, std::vector<std::uint8_t>>> next_frame(
+    WsTestClient& c, ServerFixture& f, std::vector<std::string>* texts = nullptr, int timeout_ms = 5000) {
+    while (auto m = c.receive(f.pump(), timeout_ms)) {
+        if (m->opcode == 1) {
+            if (texts) texts->push_back(m->text());
+            continue;
+        }
+        if (m->opcode != 2) {
+            INFO("message with opcode " << m->opcode << ", close code " << m->close_code() << ": " << m->text().substr(2));
+            CHECK(m->opcode == 2);
+            return std::nullopt;
+        }
+        auto parsed = proto::parse_frame(m->data);
+        REQUIRE(std::holds_alternative<proto::ParsedFrame>(parsed));
+        const auto& frame = std::get<proto::ParsedFrame>(parsed);
+        return std::make_pair(frame.header, std::vector<std::uint8_t>(frame.payload.begin(), frame.payload.end()));
+    }
+    return std::nullopt;
+}
+
+std::string camera_json(double t, glm::vec3 eye) {
+    proto::CameraMsg m;
+    m.position = glm::dvec3(eye);
+    const CameraPose p = pose_looking_at(t, eye, {0, 1, 0}, glm::radians(40.0f), 1.33f);
+    m.orientation = glm::dquat(p.orientation);
+    m.fov_y_deg = 40.0;
+    m.aspect = 1.33;
+    m.time = t;
+    m.frame_interval = 1.0 / 30.0;
+    return proto::to_json(m);
+}
+
+double psnr(const ByteImage& a, const ByteImage& b) {
+    double mse = 0.0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const double d = double(a.rgba[i]) - double(b.rgba[i]);
+        mse += d * d;
+    }
+    mse /= a.rgba.size() * 0.75;
+    return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
+}
+
+}  // namespace
+
+TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[server]") {
+    ServerFixture f;
+    WsTestClient c(f.server->port(), f.pump());
+    const proto::Hello hello = expect_hello(c, f);
+    CHECK(hello.lightmap_size == 64);
+    CHECK(hello.frame_width == 128);
+    CHECK(hello.scene_url == "/scene/scene.gltf");
+    CHECK(hello.codec == f.server->encoder().codec_string());
+    const auto frame = next_frame(c, f);
+    REQUIRE(frame);
+    CHECK(frame->first.key_frame);
+    test::Decoder decoder;
+    ByteImage decoded;
+    REQUIRE(decoder.decode(frame->second, decoded));
+    const ByteImage expected = pack_lightmap(f.server->lightmap(), f.server->encoder().curve());
+    const double p = psnr(decoded, expected);
+    std::cout << "key frame " << frame->second.size() << " bytes, PSNR against the lightmap " << p << " dB\n";
+    CHECK(p > 30.0);   // an atlas with hard chart edges in 4:2:0 (docs/codec.md)
+
+    // The scene and the status are served on the same port.
+    const auto [status, body] = test::http_get(f.server->port(), "/status", f.pump());
+    CHECK(status == 200);
+    CHECK(nlohmann::json::parse(body)["clients"] == 1);
+    CHECK(test::http_get(f.server->port(), "/scene/scene.gltf", f.pump()).first == 200);
+    CHECK(test::http_get(f.server->port(), "/scene/../../etc/passwd", f.pump()).first == 404);
+    CHECK(test::http_get(f.server->port(), "/no-such-file.js", f.pump()).first == 404);
+}
+
+TEST_CASE("camera messages make frames follow", "[server]") {
+    ServerFixture f;
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    REQUIRE(next_frame(c, f));   // the key frame
+    for (int i = 0; i < 3; ++i) c.send_text(camera_json(0.1 * (i + 1), {-0.3f + 0.2f * i, 1.0f, 3.5f}));
+    const auto frame = next_frame(c, f);
+    REQUIRE(frame);
+    CHECK_FALSE(frame->first.key_frame);
+    CHECK(frame->first.has_pose_time);
+    CHECK(frame->first.marked_texels > 0);
+}
+
+TEST_CASE("light edits need the token and then change the lightmap", "[server]") {
+    ServerFixture f("open-sesame");
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    REQUIRE(next_frame(c, f));
+    const FloatImage before = f.server->lightmap();
+    c.send_text(R"({"type":"light","token":"wrong","op":"change","index":0,"intensity":20})");
+    std::vector<std::string> texts;
+    // An error comes back and no frame is made for it.
+    auto m = c.receive(f.pump());
+    REQUIRE(m);
+    CHECK(m->text().find("unauthorized") != std::string::npos);
+    c.send_text(R"({"type":"light","token":"open-sesame","op":"change","index":0,"intensity":20})");
+    const auto frame = next_frame(c, f, &texts);
+    REQUIRE(frame);
+    const FloatImage after = f.server->lightmap();
+    double change = 0.0;
+    for (std::size_t i = 0; i < after.rgba.size(); ++i) change = std::max(change, double(std::abs(after.rgba[i] - before.rgba[i])));
+    std::cout << "largest lightmap change after the light edit: " << change << "\n";
+    CHECK(change > 1e-3);
+    c.send_text(R"({"type":"light","token":"open-sesame","op":"remove","index":7})");
+    while ((m = c.receive(f.pump())) && m->opcode != 1) {}   // frames of the fill may come first
+    REQUIRE(m);
+    CHECK(m->text().find("bad_light") != std::string::npos);
+}
+
+TEST_CASE("garbage, truncated and huge messages leave the server serving others", "[server][bad-input]") {
+    ServerFixture f;
+    WsTestClient good(f.server->port(), f.pump());
+    expect_hello(good, f);
+    REQUIRE(next_frame(good, f));
+
+    {   // not JSON, wrong types, unknown type: error replies, connection kept
+        WsTestClient bad(f.server->port(), f.pump());
+        expect_hello(bad, f);
+        bad.send_text("this is not json");
+        bad.send_text(R"({"type":"camera","position":[1,2]})");
+        bad.send_text(R"({"type":"teleport"})");
+        int errors = 0;
+        std::vector<std::string> texts;
+        while (errors < 3) {
+            auto m = bad.receive(f.pump(), 3000);
+            REQUIRE(m);
+            if (m->opcode == 1 && m->text().find("\"error\"") != std::string::npos) ++errors;
+        }
+        CHECK_FALSE(bad.closed());
+    }
+    {   // oversized: closed with 1009
+        WsTestClient huge(f.server->port(), f.pump());
+        expect_hello(huge, f);
+        const std::string big(100000, 'x');
+        huge.send_text(big);
+        std::optional<WsMessage> m;
+        while ((m = huge.receive(f.pump(), 3000)) && m->opcode != 8) {}
+        REQUIRE(m);
+        CHECK(m->close_code() == 1009);
+    }
+    {   // a truncated frame header and then a vanishing socket
+        WsTestClient cut(f.server->port(), f.pump());
+        expect_hello(cut, f);
+        const unsigned char partial[] = {0x81, 0xfe, 0x10};   // text, masked, 16-bit length, then nothing
+        cut.send_raw(partial, sizeof(partial));
+        cut.close_socket();
+    }
+    {   // binary from a client: closed with 1003
+        WsTestClient bin(f.server->port(), f.pump());
+        expect_hello(bin, f);
+        const unsigned char bytes[] = {1, 2, 3};
+        bin.send_frame(2, bytes, sizeof(bytes));
+        std::optional<WsMessage> m;
+        while ((m = bin.receive(f.pump(), 3000)) && m->opcode != 8) {}
+        REQUIRE(m);
+        CHECK(m->close_code() == 1003);
+    }
+    for (int i = 0; i < 50; ++i) f.server->step(2);
+    CHECK(f.server->clients() == 1);
+    // The good client is still served.
+    good.send_text(camera_json(1.0, {0.2f, 1.1f, 3.3f}));
+    good.send_text(camera_json(1.1, {0.3f, 1.1f, 3.3f}));
+    // Key frames made for the clients that joined may still be queued first.
+    std::uint32_t marked = 0;
+    for (int i = 0; i < 10 && marked == 0; ++i) {
+        const auto frame = next_frame(good, f);
+        REQUIRE(frame);
+        marked = frame->first.marked_texels;
+    }
+    CHECK(marked > 0);
+}
+
+TEST_CASE("16 clients at once all receive key frames", "[server]") {
+    ServerFixture f;
+    std::vector<std::unique_ptr<WsTestClient>> clients;
+    for (int i = 0; i < 16; ++i) clients.push_back(std::make_unique<WsTestClient>(f.server->port(), f.pump()));
+    CHECK(f.server->clients() == 16);
+    int keys = 0;
+    for (auto& c : clients) {
+        expect_hello(*c, f);
+        const auto frame = next_frame(*c, f);
+        REQUIRE(frame);
+        keys += frame->first.key_frame;
+    }
+    CHECK(keys == 16);
+    // One leaves mid-stream; the server cleans it up and carries on.
+    clients[3]->close_socket();
+    for (int i = 0; i < 50 && f.server->clients() == 16; ++i) f.server->step(2);
+    CHECK(f.server->clients() == 15);
+}
+
+TEST_CASE("clients over the limit are refused, shutdown sends close frames", "[server]") {
+    ServerFixture f("secret", 2);
+    WsTestClient a(f.server->port(), f.pump()), b(f.server->port(), f.pump());
+    expect_hello(a, f);
+    expect_hello(b, f);
+    WsTestClient c(f.server->port(), f.pump());
+    std::optional<WsMessage> m;
+    while ((m = c.receive(f.pump(), 3000)) && m->opcode != 8) {}
+    REQUIRE(m);
+    CHECK(m->close_code() == 1013);
+    f.server->shutdown();
+    while ((m = a.receive([] {}, 2000)) && m->opcode != 8) {}
+    REQUIRE(m);
+    CHECK(m->close_code() == 1001);
+}
