@@ -34,16 +34,7 @@ void DirectRenderer::draw(const Camera& camera, float aspect) {
     scene_.bind();
     const Scene& s = scene_.scene();
     for (const GpuDraw& d : scene_.draws()) {
-        const Material& m = s.materials[d.material];
-        program_.set("u_base_color", m.base_color);
-        program_.set("u_metallic", m.metallic);
-        program_.set("u_roughness", m.roughness);
-        program_.set("u_emission", m.emission());
-        // Blend is drawn as mask at 0.5: order-independent and good enough for
-        // foliage-like cut-outs, which is how the test scenes use alpha.
-        program_.set("u_alpha_mask", m.alpha_mode == AlphaMode::Opaque ? 0 : 1);
-        program_.set("u_alpha_cutoff", m.alpha_mode == AlphaMode::Mask ? m.alpha_cutoff : 0.5f);
-        glBindTextureUnit(0, scene_.base_color_texture(m));
+        scene_.bind_material(program_, s.materials[d.material]);
         scene_.draw(d);
     }
 }

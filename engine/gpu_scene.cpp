@@ -67,6 +67,16 @@ void GpuScene::draw_all() const {
     for (const GpuDraw& d : draws_) draw(d);
 }
 
+void GpuScene::bind_material(const Program& program, const Material& m) const {
+    program.set("u_base_color", m.base_color);
+    program.set("u_metallic", m.metallic);
+    program.set("u_roughness", m.roughness);
+    program.set("u_emission", m.emission());
+    program.set("u_alpha_mask", m.alpha_mode == AlphaMode::Opaque ? 0 : 1);
+    program.set("u_alpha_cutoff", m.alpha_mode == AlphaMode::Mask ? m.alpha_cutoff : 0.5f);
+    glBindTextureUnit(0, base_color_texture(m));
+}
+
 GLuint GpuScene::base_color_texture(const Material& m) const {
     if (m.base_color_image >= 0 && m.base_color_image < static_cast<int>(textures_.size()) &&
         textures_[m.base_color_image])

@@ -5,6 +5,7 @@
 
 #include "engine/gl_objects.h"
 #include "engine/scene.h"
+#include "engine/shader.h"
 
 #include <vector>
 
@@ -36,6 +37,12 @@ public:
 
     // The material's base colour texture, or a 1x1 white one.
     GLuint base_color_texture(const Material& m) const;
+    // Sets the material uniforms every pass shares (u_base_color, u_metallic,
+    // u_roughness, u_emission, u_alpha_mask, u_alpha_cutoff; those a program
+    // lacks are skipped) and binds the base colour texture to unit 0. Blend is
+    // treated as a mask at 0.5: order-independent, and how the test scenes'
+    // cut-outs (foliage, chains) use alpha.
+    void bind_material(const Program& program, const Material& m) const;
     const Scene& scene() const { return scene_; }
 
 private:

@@ -112,12 +112,7 @@ void ShadowMaps::render_layer(const GpuScene& scene, GLuint texture, int layer, 
     program_.set("u_far", far_plane);
     const Scene& s = scene.scene();
     for (const GpuDraw& d : scene.draws()) {
-        const Material& m = s.materials[d.material];
-        if (m.alpha_mode == AlphaMode::Blend && m.base_color.a < 0.5f) continue;  // mostly transparent: no shadow
-        program_.set("u_base_color", m.base_color);
-        program_.set("u_alpha_mask", m.alpha_mode == AlphaMode::Mask ? 1 : 0);
-        program_.set("u_alpha_cutoff", m.alpha_cutoff);
-        glBindTextureUnit(0, scene.base_color_texture(m));
+        scene.bind_material(program_, s.materials[d.material]);
         scene.draw(d);
     }
 }

@@ -64,12 +64,7 @@ void TexelGBuffer::run(const GpuScene& scene, StageTimer* timer) {
     scene.bind();
     const Scene& s = scene.scene();
     for (const GpuDraw& d : scene.draws()) {
-        const Material& m = s.materials[d.material];
-        program_.set("u_base_color", m.base_color);
-        program_.set("u_metallic", m.metallic);
-        program_.set("u_roughness", m.roughness);
-        program_.set("u_emission", m.emission());
-        glBindTextureUnit(0, scene.base_color_texture(m));
+        scene.bind_material(program_, s.materials[d.material]);
         scene.draw(d);
     }
 }

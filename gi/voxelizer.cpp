@@ -54,12 +54,7 @@ void Voxelizer::run(const GpuScene& scene, StageTimer* timer) {
     scene.bind();
     const Scene& s = scene.scene();
     for (const GpuDraw& d : scene.draws()) {
-        const Material& m = s.materials[d.material];
-        raster_.set("u_base_color", m.base_color);
-        raster_.set("u_emission", m.emission());
-        raster_.set("u_alpha_mask", m.alpha_mode == AlphaMode::Opaque ? 0 : 1);
-        raster_.set("u_alpha_cutoff", m.alpha_mode == AlphaMode::Mask ? m.alpha_cutoff : 0.5f);
-        glBindTextureUnit(0, scene.base_color_texture(m));
+        scene.bind_material(raster_, s.materials[d.material]);
         scene.draw(d);
     }
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

@@ -71,11 +71,7 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
         glClear(GL_DEPTH_BUFFER_BIT);
         depth_program_.set("u_view_proj", vp);
         for (const GpuDraw& d : scene.draws()) {
-            const Material& m = s.materials[d.material];
-            depth_program_.set("u_base_color", m.base_color);
-            depth_program_.set("u_alpha_mask", m.alpha_mode == AlphaMode::Opaque ? 0 : 1);
-            depth_program_.set("u_alpha_cutoff", m.alpha_mode == AlphaMode::Mask ? m.alpha_cutoff : 0.5f);
-            glBindTextureUnit(0, scene.base_color_texture(m));
+            scene.bind_material(depth_program_, s.materials[d.material]);
             scene.draw(d);
         }
     }

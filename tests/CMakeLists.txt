@@ -61,6 +61,7 @@ foreach(mode vrlm cloud-baking)
            ${LC} session --script ${CMAKE_CURRENT_SOURCE_DIR}/data/session_small.json --mode ${mode}
            --lightmap 64 --voxels 32 --client-size 64x36 --fill-rows 16 --out ${CLI_OUT}/session-${mode})
 endforeach()
+cli_test(serve.help ok "--scene.*--port.*--token" ${LC} serve --help)
 cli_test(session.help ok "--script.*--mode" ${LC} session --help)
 cli_test(bench.help ok "--move-frames.*--share-frames" ${LC} bench vrlm --help)
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"

@@ -51,6 +51,17 @@ GlBackend gl_backend_from_args(const ArgParser& args) {
 
 namespace lc {
 
+std::unique_ptr<GlContext> create_context_from_args(const ArgParser& args, int width, int height) {
+    GlContextOptions gl;
+    gl.backend = gl_backend_from_args(args);
+    gl.width = width;
+    gl.height = height;
+    gl.visible = false;
+    auto context = GlContext::create(gl);
+    log_info("GL: ", context->describe());
+    return context;
+}
+
 void add_camera_options(ArgParser& args) {
     args.option("--camera-index", "K", "use the scene's K-th camera (default: the first, else a framing view)")
         .option("--look-at", "ex,ey,ez,tx,ty,tz", "camera at eye e looking at target t (overrides --camera-index)")

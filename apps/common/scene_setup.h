@@ -7,6 +7,8 @@
 #include "engine/gl_context.h"
 #include "engine/scene.h"
 
+#include <memory>
+
 namespace lc {
 
 void add_scene_options(ArgParser& args);
@@ -17,6 +19,8 @@ void add_gl_option(ArgParser& args);
 Scene load_scene_from_args(const ArgParser& args);
 
 GlBackend gl_backend_from_args(const ArgParser& args);
+// An offscreen-capable context for --gl (a hidden window for glfw); logs what it got.
+std::unique_ptr<GlContext> create_context_from_args(const ArgParser& args, int width = 1280, int height = 720);
 
 // --camera-index, --look-at, --fov.
 void add_camera_options(ArgParser& args);

@@ -65,11 +65,7 @@ int run_bake(int argc, char** argv) {
     const AtlasStats atlas = atlas_for_lightmap(scene, bake.lightmap);
     if (auto path = args.get("--atlas-out")) write_gltf(scene, *path);
 
-    GlContextOptions gl;
-    gl.backend = gl_backend_from_args(args);
-    gl.visible = false;
-    auto context = GlContext::create(gl);
-    log_info("GL: ", context->describe());
+    auto context = create_context_from_args(args);
 
     GpuScene gpu_scene(scene);
     LightSet lights;

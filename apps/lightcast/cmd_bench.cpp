@@ -121,11 +121,7 @@ int run_bench(int argc, char** argv) {
     Scene scene = load_scene_from_args(args);
     const Camera start = camera_from_args(args, scene);
     atlas_for_lightmap(scene, options.bake.lightmap);
-    GlContextOptions gl;
-    gl.backend = gl_backend_from_args(args);
-    gl.visible = false;
-    auto context = GlContext::create(gl);
-    log_info("GL: ", context->describe());
+    auto context = create_context_from_args(args);
 
     const int fill_frames = (options.bake.lightmap + options.fill_rows_per_frame - 1) / options.fill_rows_per_frame;
     Phases ph{};

@@ -65,13 +65,7 @@ int run_render(int argc, char** argv) {
     // lightmap bake lights (bounces included), so the two stay comparable.
     if (gi_mode != "none") atlas_for_lightmap(scene, bake.lightmap);
 
-    GlContextOptions gl;
-    gl.backend = gl_backend_from_args(args);
-    gl.width = width;
-    gl.height = height;
-    gl.visible = false;
-    auto context = GlContext::create(gl);
-    log_info("GL: ", context->describe());
+    auto context = create_context_from_args(args, width, height);
 
     const auto start = std::chrono::steady_clock::now();
     GpuScene gpu_scene(scene);

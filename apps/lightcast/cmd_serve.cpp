@@ -70,11 +70,7 @@ int run_serve(int argc, char** argv) {
 
     Scene scene = load_scene_from_args(args);
     atlas_for_lightmap(scene, o.bake.lightmap);
-    GlContextOptions gl;
-    gl.backend = gl_backend_from_args(args);
-    gl.visible = false;
-    auto context = GlContext::create(gl);
-    log_info("GL: ", context->describe());
+    auto context = create_context_from_args(args);
     log_info("computing the first lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ", ", o.bake.voxels, "^3 voxels)...");
     RenderServer server(scene, o);
 

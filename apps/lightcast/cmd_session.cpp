@@ -56,11 +56,7 @@ int run_session_command(int argc, char** argv) {
 
     Scene scene = load_scene_from_args(args);
     atlas_for_lightmap(scene, options.bake.lightmap);
-    GlContextOptions gl;
-    gl.backend = gl_backend_from_args(args);
-    gl.visible = false;
-    auto context = GlContext::create(gl);
-    log_info("GL: ", context->describe());
+    auto context = create_context_from_args(args);
 
     const SessionResult result = run_session(scene, script, options, [](int done, int total) {
         if (done % 25 == 0 || done == total) log_info("session: frame ", done, " of ", total);
