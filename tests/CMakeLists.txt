@@ -11,6 +11,7 @@ add_executable(lc_tests
   test_codec.cpp
   test_protocol.cpp
   test_server.cpp
+  test_stream_server.cpp
 )
 pkg_check_modules(AVCODEC REQUIRED IMPORTED_TARGET libavcodec libavutil)
 target_link_libraries(lc_tests PRIVATE lc_cli lc_streaming PkgConfig::AVCODEC Catch2::Catch2)
