@@ -52,6 +52,12 @@ void check_size(int n, const char* what) {
                                  " must be even and in 16..4096");
 }
 
+int checked_lightmap_size(int n, const ToneCurve& curve) {
+    curve.validate();
+    check_size(n, "lightmap size");
+    return n;
+}
+
 std::uint8_t clamp_byte(double v) {
     return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
 }
@@ -230,7 +236,7 @@ void append_nals(std::vector<std::uint8_t>& out, x264_nal_t* nals, int count) {
 
 }  // namespace
 
-struct LightmapEncoder::Impl {
+struct FrameEncoder::Impl {
     x264_t* enc = nullptr;
     x264_picture_t pic{};
     std::string last_error;
@@ -243,10 +249,11 @@ struct LightmapEncoder::Impl {
     }
 };
 
-LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options, const ToneCurve& curve)
-    : impl_(std::make_unique<Impl>()), size_(lightmap_size), curve_(curve) {
-    curve_.validate();
-    check_size(lightmap_size, "lightmap size");
+FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options)
+    : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
+    if (width < 16 || height < 16 || width % 2 || height % 2 || width > 8192 || height > 8192)
+        throw std::runtime_error("lightmap codec: frame " + std::to_string(width) + "x" + std::to_string(height) +
+                                 " must have even sides in 16..8192");
     if (options.fps <= 0 || options.fps > 240)
         throw std::runtime_error("lightmap codec: fps " + std::to_string(options.fps) + " must be in 1..240");
     if (options.bitrate_kbps < 0) throw std::runtime_error("lightmap codec: bitrate_kbps must be >= 0");
@@ -261,8 +268,8 @@ LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options,
     p.p_log_private = &impl_->last_error;
     p.i_log_level = X264_LOG_WARNING;
 
-    p.i_width = frame_width();
-    p.i_height = frame_height();
+    p.i_width = width_;
+    p.i_height = height_;
     p.i_csp = X264_CSP_I420;
     p.i_fps_num = static_cast<std::uint32_t>(options.fps);
     p.i_fps_den = 1;
@@ -342,9 +349,16 @@ LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options,
         throw std::runtime_error("lightmap codec: x264_picture_alloc failed");
 }
 
-LightmapEncoder::~LightmapEncoder() {
+FrameEncoder::~FrameEncoder() {
     if (impl_ && impl_->pic.img.plane[0]) x264_picture_clean(&impl_->pic);
 }
+
+LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options, const ToneCurve& curve)
+    : size_(checked_lightmap_size(lightmap_size, curve)),
+      curve_(curve),
+      encoder_(2 * lightmap_size, lightmap_size, options) {}
+
+LightmapEncoder::~LightmapEncoder() = default;
 
 std::vector<std::uint8_t> LightmapEncoder::encode(const FloatImage& lightmap, bool force_key, bool* is_key) {
     if (lightmap.width != size_ || lightmap.height != size_)
@@ -355,10 +369,14 @@ std::vector<std::uint8_t> LightmapEncoder::encode(const FloatImage& lightmap, bo
 }
 
 std::vector<std::uint8_t> LightmapEncoder::encode_packed(const ByteImage& frame, bool force_key, bool* is_key) {
-    if (frame.width != frame_width() || frame.height != frame_height() ||
+    return encoder_.encode(frame, force_key, is_key);
+}
+
+std::vector<std::uint8_t> FrameEncoder::encode(const ByteImage& frame, bool force_key, bool* is_key) {
+    if (frame.width != width_ || frame.height != height_ ||
         frame.rgba.size() != std::size_t(frame.width) * frame.height * 4)
-        throw std::runtime_error("lightmap codec: packed frame must be " + std::to_string(frame_width()) + "x" +
-                                 std::to_string(frame_height()) + " RGBA, got " + std::to_string(frame.width) + "x" +
+        throw std::runtime_error("lightmap codec: packed frame must be " + std::to_string(width_) + "x" +
+                                 std::to_string(height_) + " RGBA, got " + std::to_string(frame.width) + "x" +
                                  std::to_string(frame.height));
     const Yuv420 yuv = rgb_to_yuv420(frame);
     x264_picture_t& pic = impl_->pic;
@@ -399,7 +417,7 @@ std::string LightmapEncoder::hello_json() const {
                   "\"frameLayout\":\"rgb_left_alpha_right\",\"toneCurve\":%s,"
                   "\"colour\":{\"matrix\":\"bt709\",\"primaries\":\"bt709\",\"transfer\":\"iec61966-2-1\","
                   "\"fullRange\":%s}}",
-                  codec_string_.c_str(), frame_width(), frame_height(), size_, curve_.json().c_str(),
+                  codec_string().c_str(), frame_width(), frame_height(), size_, curve_.json().c_str(),
                   ColourTags::full_range ? "true" : "false");
     return buf;
 }

@@ -86,6 +86,31 @@ struct ColourTags {
 // dimension limits hold. Throws std::runtime_error if none up to 5.2 does.
 int h264_level_for(int width, int height, int fps);
 
+// H.264 for any even-sized 8-bit RGBA picture with the lightmap stream's
+// settings (x264 low latency, VUI tags, Annex-B, SPS/PPS at each IDR). The
+// lightmap stream uses it, and so does the pixel-streaming comparison.
+class FrameEncoder {
+public:
+    FrameEncoder(int width, int height, const CodecOptions& options = {});
+    ~FrameEncoder();
+    FrameEncoder(const FrameEncoder&) = delete;
+    FrameEncoder& operator=(const FrameEncoder&) = delete;
+
+    // One picture in, its whole Annex-B access unit out (zero latency).
+    std::vector<std::uint8_t> encode(const ByteImage& rgba, bool force_key, bool* is_key = nullptr);
+    const std::string& codec_string() const { return codec_string_; }
+    int width() const { return width_; }
+    int height() const { return height_; }
+    std::int64_t frames_encoded() const { return frames_; }
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    int width_ = 0, height_ = 0;
+    std::string codec_string_;
+    std::int64_t frames_ = 0;
+};
+
 class LightmapEncoder {
 public:
     // Opens libx264 for a lightmap_size x lightmap_size lightmap (even,
@@ -105,12 +130,12 @@ public:
     std::vector<std::uint8_t> encode_packed(const ByteImage& frame, bool force_key, bool* is_key = nullptr);
 
     // "avc1.PPCCLL" from the SPS actually emitted (profile, constraints, level).
-    const std::string& codec_string() const { return codec_string_; }
+    const std::string& codec_string() const { return encoder_.codec_string(); }
     int frame_width() const { return 2 * size_; }
     int frame_height() const { return size_; }
     int lightmap_size() const { return size_; }
     const ToneCurve& curve() const { return curve_; }
-    std::int64_t frames_encoded() const { return frames_; }
+    std::int64_t frames_encoded() const { return encoder_.frames_encoded(); }
     // What the client needs before the first frame, as one JSON object (for
     // logs and tools; the wire hello is proto::Hello, fed from codec_string(),
     // frame_width/height() and curve().json()):
@@ -120,12 +145,9 @@ public:
     std::string hello_json() const;
 
 private:
-    struct Impl;
-    std::unique_ptr<Impl> impl_;
     int size_ = 0;
     ToneCurve curve_;
-    std::string codec_string_;
-    std::int64_t frames_ = 0;
+    FrameEncoder encoder_;
 };
 
 }  // namespace lc

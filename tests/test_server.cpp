@@ -6,7 +6,7 @@
 #include "tests/gl_fixture.h"
 #include "tests/h264_decoder.h"
 #include "tests/temp_dir.h"
-#include "tests/ws_test_client.h"
+#include "streaming/ws_client.h"
 
 #include <catch2/catch.hpp>
 
@@ -15,8 +15,8 @@
 #include <memory>
 
 using namespace lc;
-using test::WsMessage;
-using test::WsTestClient;
+using lc::WsMessage;
+using WsTestClient = lc::WsClient;
 
 namespace {
 
@@ -124,12 +124,12 @@ TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[
     CHECK(p > 30.0);   // an atlas with hard chart edges in 4:2:0 (docs/codec.md)
 
     // The scene and the status are served on the same port.
-    const auto [status, body] = test::http_get(f.server->port(), "/status", f.pump());
+    const auto [status, body] = http_get(f.server->port(), "/status", f.pump());
     CHECK(status == 200);
     CHECK(nlohmann::json::parse(body)["clients"] == 1);
-    CHECK(test::http_get(f.server->port(), "/scene/scene.gltf", f.pump()).first == 200);
-    CHECK(test::http_get(f.server->port(), "/scene/../../etc/passwd", f.pump()).first == 404);
-    CHECK(test::http_get(f.server->port(), "/no-such-file.js", f.pump()).first == 404);
+    CHECK(http_get(f.server->port(), "/scene/scene.gltf", f.pump()).first == 200);
+    CHECK(http_get(f.server->port(), "/scene/../../etc/passwd", f.pump()).first == 404);
+    CHECK(http_get(f.server->port(), "/no-such-file.js", f.pump()).first == 404);
 }
 
 TEST_CASE("camera messages make frames follow", "[server]") {

@@ -2,7 +2,7 @@
 // others or make the server's memory grow; it is resynced on a key frame.
 #include "streaming/stream_server.h"
 #include "tests/temp_dir.h"
-#include "tests/ws_test_client.h"
+#include "streaming/ws_client.h"
 
 #include <catch2/catch.hpp>
 
@@ -24,8 +24,8 @@ TEST_CASE("a client that stops reading drops stale frames and resyncs on a key f
     StreamServer server(o, hooks);
     auto pump = [&] { server.service(1); };
 
-    test::WsTestClient reader(server.port(), pump);
-    test::WsTestClient stalled(server.port(), pump);   // never reads after the handshake
+    WsClient reader(server.port(), pump);
+    WsClient stalled(server.port(), pump);   // never reads after the handshake
     REQUIRE(reader.receive(pump));                      // hello
     REQUIRE(server.client_count() == 2);
 

@@ -1,6 +1,7 @@
 // A small blocking WebSocket client (RFC 6455) over a real TCP socket, for
-// end-to-end tests of the server: it can also send what a well-behaved
-// client never would (garbage, truncated frames, oversized messages).
+// the server's end-to-end tests and benchmarks: it can also send what a
+// well-behaved client never would (garbage, truncated frames, oversized
+// messages). The caller's `pump` runs the (single-threaded) server meanwhile.
 #pragma once
 
 #include <arpa/inet.h>
@@ -18,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace lc::test {
+namespace lc {
 
 struct WsMessage {
     int opcode = 0;                 // 1 text, 2 binary, 8 close
@@ -75,11 +76,11 @@ std::pair<int, std::string> http_get(int port, const std::string& path, Pump pum
     return {status, body == std::string::npos ? "" : response.substr(body + 4)};
 }
 
-class WsTestClient {
+class WsClient {
 public:
     // Connects and upgrades; `pump` is called while waiting (the test drives the server loop).
     template <class Pump>
-    WsTestClient(int port, Pump pump, const std::string& protocol = "lightcast.v1") : fd_(connect_tcp(port)) {
+    WsClient(int port, Pump pump, const std::string& protocol = "lightcast.v1") : fd_(connect_tcp(port)) {
         const std::string req = "GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                                 "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
                                 "Sec-WebSocket-Protocol: " + protocol + "\r\n\r\n";
@@ -96,9 +97,9 @@ public:
         if (head.compare(0, 12, "HTTP/1.1 101") != 0) throw std::runtime_error("upgrade refused: " + head.substr(0, 40));
         rx_.erase(rx_.begin(), rx_.begin() + end);
     }
-    ~WsTestClient() { if (fd_ >= 0) ::close(fd_); }
-    WsTestClient(const WsTestClient&) = delete;
-    WsTestClient& operator=(const WsTestClient&) = delete;
+    ~WsClient() { if (fd_ >= 0) ::close(fd_); }
+    WsClient(const WsClient&) = delete;
+    WsClient& operator=(const WsClient&) = delete;
 
     void send_text(const std::string& text) { send_frame(1, text.data(), text.size()); }
     void send_frame(int opcode, const void* data, std::size_t size, bool fin = true) {
@@ -176,4 +177,4 @@ private:
     int partial_opcode_ = 0;
 };
 
-}  // namespace lc::test
+}  // namespace lc
