@@ -96,8 +96,10 @@ StreamServer::~StreamServer() {
 void StreamServer::service(int timeout_ms) {
     // lws_service ignores its timeout and sleeps until an event: schedule a
     // wake-up so the owner gets control back for its next frame.
+    // (At least 1 ms: shorter delays can fire before the wait is computed,
+    // which then falls back to lws's 30 s default.)
     lws_sul_schedule(context_, 0, &impl_->wake, [](lws_sorted_usec_list_t*) {},
-                     static_cast<lws_usec_t>(std::max(timeout_ms, 0)) * 1000);
+                     static_cast<lws_usec_t>(std::max(timeout_ms, 1)) * 1000);
     lws_service(context_, 0);
 }
 

@@ -46,7 +46,8 @@ public:
     StreamServer& operator=(const StreamServer&) = delete;
 
     int port() const { return port_; }
-    // Runs the network: handles what is ready, sleeping at most `timeout_ms`.
+    // Runs the network: handles what is ready, sleeping at most `timeout_ms`
+    // (at least 1 ms).
     void service(int timeout_ms);
 
     void send_text(int client, std::string text);

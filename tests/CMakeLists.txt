@@ -68,6 +68,9 @@ cli_test(bench.help ok "--move-frames.*--share-frames" ${LC} bench vrlm --help)
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
          ${LC} bench vrlm --lightmap 64 --voxels 32 --client-size 96x54 --move-frames 6 --idle-frames 3
          --share-frames 12 --fill-rows 32 --out ${CLI_OUT}/bench-vrlm)
+cli_test(bench.stream ok "lightmap stream .* kbit/s.*server time per frame with 2 client"
+         ${LC} bench stream --lightmap 64 --voxels 32 --move-frames 4 --idle-frames 2 --clients 1,2
+         --client-size 96x54 --out ${CLI_OUT}/bench-stream)
 cli_test(error.bad-session fail "session_missing.json: cannot read"
          ${LC} session --script ${CLI_OUT}/session_missing.json --out ${CLI_OUT}/x)
 cli_test(error.bad-backend fail "unknown GL backend 'vulkan'" ${LC} render --gl vulkan --out ${CLI_OUT}/x.png)

@@ -42,6 +42,8 @@ public:
     void step(int timeout_ms = 5);
     // Runs a frame now (tests and benchmarks).
     void frame();
+    // Services the network only (benchmarks that run frames themselves).
+    void service(int timeout_ms) { net_->service(timeout_ms); }
     void shutdown() { net_->shutdown(); }
 
     std::size_t clients() const { return net_->client_count(); }

@@ -82,14 +82,19 @@ std::string stage_group(const std::string& stage) {
 
 }  // namespace
 
+int run_bench_stream(int argc, char** argv);
+
 int run_bench(int argc, char** argv) {
+    if (argc >= 2 && std::strcmp(argv[1], "stream") == 0) return run_bench_stream(argc, argv);
     if (argc < 2 || std::strcmp(argv[1], "vrlm") != 0) {
         if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
-            std::puts("usage: lightcast bench vrlm [options]\n\nbenchmarks:\n  vrlm   VRLM against the Cloud Baking "
-                      "baseline (see 'lightcast bench vrlm --help')");
+            std::puts("usage: lightcast bench vrlm|stream [options]\n\nbenchmarks:\n"
+                      "  vrlm     VRLM against the Cloud Baking baseline (see 'lightcast bench vrlm --help')\n"
+                      "  stream   lightmap stream bitrate against 1080p pixel streaming, server time with\n"
+                      "           1, 8 and 32 clients (see 'lightcast bench stream --help')");
             return 0;
         }
-        throw UsageError("expected a benchmark name: vrlm (see lightcast bench --help)");
+        throw UsageError("expected a benchmark name: vrlm or stream (see lightcast bench --help)");
     }
     ArgParser args("lightcast bench vrlm [options] --out DIR",
                    "Runs ours (VRLM + update strategies) and the Cloud Baking baseline over the same session:\n"

@@ -1,0 +1,238 @@
+// lightcast bench stream: the lightmap stream over a real socket against
+// pixel streaming of the same walkthrough, and server time per frame with
+// several clients.
+#include "apps/common/cli_args.h"
+#include "apps/common/gi_setup.h"
+#include "apps/common/render_server.h"
+#include "apps/common/scene_setup.h"
+#include "apps/common/session.h"
+#include "apps/lightcast/commands.h"
+#include "engine/direct_renderer.h"
+#include "engine/log.h"
+#include "gi/gi_sources.h"
+#include "streaming/ws_client.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+namespace lc {
+namespace {
+
+std::string camera_message(const CameraPose& p, double interval) {
+    proto::CameraMsg m;
+    m.position = glm::dvec3(p.position);
+    m.orientation = glm::dquat(p.orientation);
+    m.fov_y_deg = glm::degrees(p.yfov);
+    m.aspect = p.aspect;
+    m.time = p.time;
+    m.frame_interval = interval;
+    return proto::to_json(m);
+}
+
+std::string light_message(const LightEvent& e, const std::string& token) {
+    nlohmann::json j = {{"type", "light"}, {"token", token}, {"op", "change"}, {"index", e.light}};
+    if (e.position) j["position"] = {e.position->x, e.position->y, e.position->z};
+    if (e.direction) j["direction"] = {e.direction->x, e.direction->y, e.direction->z};
+    if (e.color) j["color"] = {e.color->x, e.color->y, e.color->z};
+    if (e.intensity) j["intensity"] = *e.intensity;
+    return j.dump();
+}
+
+// The same walkthrough as bench vrlm: camera motion, a light change, stillness.
+SessionScript walkthrough(const Scene& scene, const Camera& start, int move, int idle) {
+    SessionScript s;
+    s.fps = 30.0;
+    s.aspect = 16.0f / 9.0f;
+    const float r = scene.bounds().radius();
+    const glm::vec3 right = glm::normalize(glm::cross(start.forward, start.up));
+    const glm::vec3 target = start.position + start.forward * r;
+    s.poses.push_back(pose_looking_at(0.0, start.position, target, start.yfov, s.aspect));
+    s.poses.push_back(pose_looking_at(move / s.fps, start.position + right * (0.1f * r), target + right * (0.35f * r),
+                                      start.yfov, s.aspect));
+    LightEvent change;
+    change.time = (move + 1) / s.fps;
+    change.light = 0;
+    const Light& l = scene.lights.front();
+    if (l.type == LightType::Directional) change.direction = glm::normalize(l.direction + right * 0.2f);
+    else change.position = l.position + right * (0.05f * r);
+    change.intensity = l.intensity * 1.2f;
+    s.events.push_back(change);
+    s.frames = move + 2 + idle;
+    return s;
+}
+
+struct StreamRun {
+    std::uint64_t bytes = 0;   // lightmap frames received by client 0
+    std::vector<double> frame_ms;
+    int frames_received = 0;
+};
+
+StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderServerOptions o, int clients) {
+    const std::string token = "bench";
+    o.token = token;
+    RenderServer server(scene, o);
+    auto pump = [&] { server.service(0); };
+    std::vector<std::unique_ptr<WsClient>> cs;
+    for (int i = 0; i < clients; ++i) cs.push_back(std::make_unique<WsClient>(server.port(), pump));
+    for (auto& c : cs) c->receive(pump, 5000);   // hello
+    StreamRun run;
+    auto drain = [&](int wait_ms) {
+        for (int round = 0; round < 3; ++round) {
+            pump();
+            for (std::size_t i = 0; i < cs.size(); ++i)
+                while (auto m = cs[i]->receive(pump, i == 0 ? wait_ms : 0)) {
+                    if (m->opcode == 2 && i == 0) {
+                        run.bytes += m->data.size();
+                        ++run.frames_received;
+                    }
+                    if (i == 0) wait_ms = 0;
+                }
+        }
+    };
+    std::size_t next_event = 0;
+    for (int f = 0; f < script.frame_count(); ++f) {
+        const double t = f / script.fps;
+        while (next_event < script.events.size() && script.events[next_event].time <= t)
+            cs.front()->send_text(light_message(script.events[next_event++], token));
+        cs.front()->send_text(camera_message(script.pose_at(t), 1.0 / script.fps));
+        for (int i = 0; i < 5; ++i) pump();   // let the server read them
+        const auto start = std::chrono::steady_clock::now();
+        server.frame();
+        run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        drain(200);
+    }
+    drain(500);
+    server.shutdown();
+    return run;
+}
+
+double percentile(std::vector<double> v, double p) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+int run_bench_stream(int argc, char** argv) {
+    ArgParser args("lightcast bench stream [options] --out DIR",
+                   "Runs a walkthrough (camera motion, a light change, stillness) against an in-process\n"
+                   "server over real 127.0.0.1 sockets and reports the lightmap stream's bitrate against\n"
+                   "pixel streaming: the same walkthrough rendered with lightmap GI at --client-size and\n"
+                   "encoded with the same x264 settings. Then the server time per frame with each client\n"
+                   "count of --clients. Writes results.json.");
+    add_scene_options(args);
+    add_gl_option(args);
+    add_camera_options(args);
+    add_gi_options(args);
+    args.option("--move-frames", "N", "frames of camera motion", "60")
+        .option("--idle-frames", "N", "frames of stillness after the light change", "20")
+        .option("--fill-rows", "N", "fill budget: lightmap rows per frame", "64")
+        .option("--crf", "Q", "x264 constant quality for both streams", "18")
+        .option("--client-size", "WxH", "pixel-streaming frame size", "1920x1080")
+        .option("--clients", "LIST", "client counts for the server-time runs", "1,8,32")
+        .option("--out", "DIR", "output folder", "bench-stream");
+    if (!args.parse(argc, argv, 2)) {
+        std::fputs(args.help().c_str(), stdout);
+        return 0;
+    }
+    RenderServerOptions o;
+    o.bake = bake_options_from_args(args);
+    o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
+    o.codec.crf = parse_float("--crf", args.require("--crf"));
+    const int move = parse_int("--move-frames", args.require("--move-frames"), 2, 100000);
+    const int idle = parse_int("--idle-frames", args.require("--idle-frames"), 1, 100000);
+    const auto [cw, ch] = parse_size("--client-size", args.require("--client-size"));
+    std::vector<int> client_counts;
+    {
+        std::istringstream in(args.require("--clients"));
+        std::string item;
+        while (std::getline(in, item, ',')) client_counts.push_back(parse_int("--clients", item, 1, 1000));
+    }
+    const std::filesystem::path out = args.require("--out");
+    std::filesystem::create_directories(out);
+    o.network.port = 0;
+    o.network.web_root = out;
+    o.network.scene_root = out / "scene";
+    o.network.max_clients = 2000;
+
+    Scene scene = load_scene_from_args(args);
+    const Camera start = camera_from_args(args, scene);
+    atlas_for_lightmap(scene, o.bake.lightmap);
+    auto context = create_context_from_args(args, cw, ch);
+    const SessionScript script = walkthrough(scene, start, move, idle);
+    const double seconds = script.frame_count() / script.fps;
+
+    nlohmann::json results;
+    results["scene"] = scene.source;
+    results["gl"] = context->describe();
+    results["lightmap"] = o.bake.lightmap;
+    results["frames"] = script.frame_count();
+    results["fps"] = script.fps;
+    results["crf"] = o.codec.crf;
+
+    // Server time with 1, 8, 32 clients; the bitrate from the first run.
+    nlohmann::json per_clients = nlohmann::json::object();
+    double lightmap_kbps = 0.0;
+    for (int n : client_counts) {
+        log_info("bench stream: ", n, " client(s)");
+        const StreamRun run = run_clients(scene, script, o, n);
+        const double mean = std::accumulate(run.frame_ms.begin(), run.frame_ms.end(), 0.0) / run.frame_ms.size();
+        per_clients[std::to_string(n)] = {{"mean_frame_ms", mean}, {"p95_frame_ms", percentile(run.frame_ms, 0.95)},
+                                          {"frames_received_by_client_0", run.frames_received},
+                                          {"bytes_received_by_client_0", run.bytes}};
+        if (lightmap_kbps == 0.0) lightmap_kbps = run.bytes * 8.0 / 1000.0 / seconds;
+    }
+    results["server_time_per_frame"] = per_clients;
+
+    // Pixel streaming: every frame rendered (direct + lightmap GI) and encoded.
+    log_info("bench stream: pixel streaming at ", cw, "x", ch);
+    GpuScene gpu(scene);
+    DirectRenderer renderer(gpu, {1024});
+    std::vector<Light> lights = scene.lights;
+    auto baker = std::make_unique<LightmapBaker>(gpu, renderer.lights(), o.bake);
+    baker->bake();
+    LightmapGi gi(baker->lightmap());
+    renderer.set_gi(&gi);
+    CodecOptions pixel_codec = o.codec;
+    FrameEncoder encoder(cw, ch, pixel_codec);
+    std::uint64_t pixel_bytes = 0;
+    std::size_t next_event = 0;
+    for (int f = 0; f < script.frame_count(); ++f) {
+        const double t = f / script.fps;
+        bool changed = false;
+        while (next_event < script.events.size() && script.events[next_event].time <= t) {
+            const LightEvent& e = script.events[next_event++];
+            if (e.position) lights[e.light].position = *e.position;
+            if (e.direction) lights[e.light].direction = *e.direction;
+            if (e.intensity) lights[e.light].intensity = *e.intensity;
+            changed = true;
+        }
+        if (changed) {
+            renderer.set_lights(lights);
+            baker->bake();
+        }
+        const FloatImage frame = renderer.render(camera_of_pose(script.pose_at(t), scene), cw, ch);
+        pixel_bytes += encoder.encode(to_display(frame), f == 0).size();
+    }
+    const double pixel_kbps = pixel_bytes * 8.0 / 1000.0 / seconds;
+    results["lightmap_stream_kbps"] = lightmap_kbps;
+    results["pixel_stream_kbps"] = pixel_kbps;
+    results["pixel_stream_size"] = {cw, ch};
+    results["lightmap_over_pixel"] = pixel_kbps > 0 ? lightmap_kbps / pixel_kbps : 0.0;
+    std::ofstream(out / "results.json") << results.dump(2) << '\n';
+    std::printf("lightmap stream %.0f kbit/s, pixel stream (%dx%d) %.0f kbit/s, ratio %.3f\n", lightmap_kbps, cw, ch,
+                pixel_kbps, lightmap_kbps / std::max(pixel_kbps, 1e-9));
+    for (int n : client_counts)
+        std::printf("server time per frame with %d client(s): mean %.1f ms, p95 %.1f ms\n", n,
+                    per_clients[std::to_string(n)]["mean_frame_ms"].get<double>(),
+                    per_clients[std::to_string(n)]["p95_frame_ms"].get<double>());
+    std::printf("wrote %s/results.json\n", out.c_str());
+    return 0;
+}
+
+}  // namespace lc
