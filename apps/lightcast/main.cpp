@@ -24,7 +24,8 @@ constexpr const char* kHelp =
     "  atlas    build the lightmap atlas (TEXCOORD_1) and write the scene as glTF\n"
     "  bake     compute the whole lightmap (voxel cone tracing in texture space) to EXR\n"
     "  session  run a scripted session frame by frame (VRLM or the Cloud Baking baseline)\n"
-    "  bench    benchmarks: 'bench vrlm' compares VRLM with Cloud Baking (paper figures 10, 11)\n"
+    "  bench    benchmarks: 'bench vrlm' (VRLM vs Cloud Baking, paper figures 10 and 11),\n"
+    "           'bench stream' (lightmap stream vs pixel streaming, server time with many clients)\n"
     "\n"
     "Run 'lightcast COMMAND --help' for the options of a command.\n"
     "Environment: LIGHTCAST_LOG=error|warn|info|debug, LIGHTCAST_SHADER_DIR=<shaders folder>.\n";
