@@ -174,6 +174,28 @@ SessionScript load_session_script(const std::filesystem::path& path) {
     }
 }
 
+SessionScript move_then_light_change(const Scene& scene, const Camera& start, int move, int still) {
+    SessionScript s;
+    s.fps = 30.0;
+    s.aspect = 16.0f / 9.0f;
+    const float r = scene.bounds().radius();
+    const glm::vec3 right = glm::normalize(glm::cross(start.forward, start.up));
+    const glm::vec3 target = start.position + start.forward * r;
+    s.poses.push_back(pose_looking_at(0.0, start.position, target, start.yfov, s.aspect));
+    s.poses.push_back(pose_looking_at(move / s.fps, start.position + right * (0.1f * r), target + right * (0.35f * r),
+                                      start.yfov, s.aspect));
+    LightEvent change;
+    change.time = (move + 1) / s.fps;
+    change.light = 0;
+    const Light& l = scene.lights.front();
+    if (l.type == LightType::Directional) change.direction = glm::normalize(l.direction + right * 0.2f);
+    else change.position = l.position + right * (0.05f * r);
+    change.intensity = l.intensity * 1.2f;
+    s.events.push_back(change);
+    s.frames = move + 1 + still;
+    return s;
+}
+
 double FrameRow::gi_cpu_ms() const {
     double sum = 0.0;
     for (const auto& [name, t] : stages) sum += t.cpu_ms;

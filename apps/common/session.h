@@ -4,6 +4,7 @@
 // recomputes a view-dependent screen-space GI map every frame ("cloud-baking").
 #pragma once
 
+#include "engine/camera.h"
 #include "engine/scene.h"
 #include "gi/dead_reckoning.h"
 #include "gi/lightmap_baker.h"
@@ -43,6 +44,12 @@ struct SessionScript {
 // field that is wrong.
 SessionScript parse_session_script(const nlohmann::json& doc);
 SessionScript load_session_script(const std::filesystem::path& path);
+
+// The benchmarks' walkthrough at 30 fps: from `start`, the camera moves
+// sideways by a tenth of the scene radius while turning for `move` frames,
+// then the first light changes (moved or turned, 20 % brighter) and the camera
+// stays still for `still` more frames.
+SessionScript move_then_light_change(const Scene& scene, const Camera& start, int move, int still);
 
 enum class SessionMode { Vrlm, CloudBaking };
 

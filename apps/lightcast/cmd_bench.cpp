@@ -25,30 +25,10 @@ struct Phases {
     int idle_begin, idle_end;      // nothing changes
 };
 
-// Camera moving for `move` frames, a light change, then stillness until the
-// fill is done and `idle` frames more.
+// The walkthrough with its phases: the still part lasts until the fill is done and `idle` frames more.
 SessionScript vrlm_script(const Scene& scene, const Camera& start, int move, int fill_frames, int idle, Phases& phases) {
-    SessionScript s;
-    s.fps = 30.0;
-    s.aspect = 16.0f / 9.0f;
-    const float r = scene.bounds().radius();
-    const glm::vec3 right = glm::normalize(glm::cross(start.forward, start.up));
-    const glm::vec3 target = start.position + start.forward * r;
-    const double t_move = move / s.fps;
-    s.poses.push_back(pose_looking_at(0.0, start.position, target, start.yfov, s.aspect));
-    // Sideways by a tenth of the scene radius while turning towards it.
-    const glm::vec3 end = start.position + right * (0.1f * r);
-    s.poses.push_back(pose_looking_at(t_move, end, target + right * (0.35f * r), start.yfov, s.aspect));
-    LightEvent change;
-    change.time = (move + 1) / s.fps;
-    change.light = 0;
-    const Light& l = scene.lights.front();
-    if (l.type == LightType::Directional) change.direction = glm::normalize(l.direction + right * 0.2f);
-    else change.position = l.position + right * (0.05f * r);
-    change.intensity = l.intensity * 1.2f;
-    s.events.push_back(change);
+    SessionScript s = move_then_light_change(scene, start, move, 1 + fill_frames + idle);
     phases = {1, move + 1, move + 1, move + 2 + fill_frames, move + 2 + fill_frames, move + 2 + fill_frames + idle};
-    s.frames = phases.idle_end;
     return s;
 }
 

@@ -42,29 +42,6 @@ std::string light_message(const LightEvent& e, const std::string& token) {
     return j.dump();
 }
 
-// The same walkthrough as bench vrlm: camera motion, a light change, stillness.
-SessionScript walkthrough(const Scene& scene, const Camera& start, int move, int idle) {
-    SessionScript s;
-    s.fps = 30.0;
-    s.aspect = 16.0f / 9.0f;
-    const float r = scene.bounds().radius();
-    const glm::vec3 right = glm::normalize(glm::cross(start.forward, start.up));
-    const glm::vec3 target = start.position + start.forward * r;
-    s.poses.push_back(pose_looking_at(0.0, start.position, target, start.yfov, s.aspect));
-    s.poses.push_back(pose_looking_at(move / s.fps, start.position + right * (0.1f * r), target + right * (0.35f * r),
-                                      start.yfov, s.aspect));
-    LightEvent change;
-    change.time = (move + 1) / s.fps;
-    change.light = 0;
-    const Light& l = scene.lights.front();
-    if (l.type == LightType::Directional) change.direction = glm::normalize(l.direction + right * 0.2f);
-    else change.position = l.position + right * (0.05f * r);
-    change.intensity = l.intensity * 1.2f;
-    s.events.push_back(change);
-    s.frames = move + 2 + idle;
-    return s;
-}
-
 struct StreamRun {
     std::uint64_t bytes = 0;   // lightmap frames received by client 0
     std::vector<double> frame_ms;
@@ -164,7 +141,7 @@ int run_bench_stream(int argc, char** argv) {
     const Camera start = camera_from_args(args, scene);
     atlas_for_lightmap(scene, o.bake.lightmap);
     auto context = create_context_from_args(args, cw, ch);
-    const SessionScript script = walkthrough(scene, start, move, idle);
+    const SessionScript script = move_then_light_change(scene, start, move, 1 + idle);
     const double seconds = script.frame_count() / script.fps;
 
     nlohmann::json results;
