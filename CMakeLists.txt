@@ -23,6 +23,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(X264 REQUIRED IMPORTED_TARGET x264)
 find_package(libwebsockets CONFIG REQUIRED)
+find_package(embree 3 REQUIRED)
 
 # Shaders are read at run time from the source tree (LIGHTCAST_SHADER_DIR
 # overrides it), so editing a pass needs no rebuild.

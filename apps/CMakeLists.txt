@@ -16,6 +16,7 @@ add_executable(lightcast
   lightcast/cmd_session.cpp
   lightcast/cmd_bench.cpp
   lightcast/cmd_bench_stream.cpp
+  lightcast/cmd_bench_error.cpp
   lightcast/cmd_serve.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)

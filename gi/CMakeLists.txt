@@ -11,5 +11,7 @@ add_library(lc_gi STATIC
   vrlm_marker.cpp
   lightmap_baker.cpp
   gi_sources.cpp
+  reference_tracer.cpp
+  lightmap_error.cpp
 )
-target_link_libraries(lc_gi PUBLIC lc_engine)
+target_link_libraries(lc_gi PUBLIC lc_engine PRIVATE embree)

@@ -127,12 +127,17 @@ std::size_t LightmapBaker::count_stale() const {
     return n;
 }
 
-FloatImage LightmapBaker::read_lightmap() const {
+void LightmapBaker::trace_specular(GLuint target, const glm::vec3& eye, StageTimer* timer) {
+    tracer_.run(tsg_, injection_.radiance(), target, stale_.id(), kSpecular, eye, options_.cones, timer, "specular");
+    dilation_.run(tsg_, tracer_.buried(), target, options_.dilate, timer);
+}
+
+FloatImage LightmapBaker::read_texture(GLuint texture) const {
     FloatImage img;
     img.width = img.height = options_.lightmap;
     img.rgba.resize(static_cast<std::size_t>(img.width) * img.height * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(lightmap_.id(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(img.rgba.size() * sizeof(float)),
+    glGetTextureImage(texture, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(img.rgba.size() * sizeof(float)),
                       img.rgba.data());
     return img;
 }

@@ -62,10 +62,18 @@ public:
     // (a Full plan, or bake(), makes them).
     FrameStats run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras);
 
+    // The specular part (A) of the texels the last run_frame() listed, for
+    // another view: into `target` (RGBA16F, lightmap-sized; only A is written
+    // there, then dilated). The render server keeps one per client, so each
+    // client's stream has the specular light of its own view.
+    void trace_specular(GLuint target, const glm::vec3& eye, StageTimer* timer = nullptr);
+
     GLuint lightmap() const { return lightmap_.id(); }     // RGBA16F, linear filtering
-    FloatImage read_lightmap() const;                      // rows in UV order (v = 0 first)
+    FloatImage read_lightmap() const { return read_texture(lightmap_.id()); }   // rows in UV order (v = 0 first)
+    FloatImage read_texture(GLuint lightmap_sized_rgba) const;
     const VoxelGrid& grid() const { return grid_; }
     RadianceVolume radiance() const { return injection_.radiance(); }
+    const Voxelizer& voxelizer() const { return voxelizer_; }   // albedo/opacity volume (the studio's voxel view)
     const ConeOptions& cones() const { return options_.cones; }
     const TexelGBuffer& tsg() const { return tsg_; }
     const VrlmMarker& marker() const { return marker_; }

@@ -29,6 +29,25 @@ float ToneCurve::encode(float linear) const {
     return static_cast<float>(std::clamp(v, 0.0, 1.0));
 }
 
+ToneCurve fit_tone_curve(const FloatImage& lightmap, float headroom) {
+    std::vector<float> values;
+    values.reserve(lightmap.rgba.size());
+    for (float v : lightmap.rgba)
+        if (v > 0.0f && std::isfinite(v)) values.push_back(v);
+    ToneCurve curve;
+    if (values.size() < 16) return curve;
+    auto at = [&](double q) {
+        const std::size_t i = std::min(values.size() - 1, static_cast<std::size_t>(q * (values.size() - 1)));
+        std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(i), values.end());
+        return values[i];
+    };
+    const float median = at(0.5), high = at(0.999);
+    curve.exposure = 10.0f / std::max(median, 1e-6f);
+    curve.white = std::max(headroom * high, 4.0f * median);
+    curve.validate();
+    return curve;
+}
+
 float ToneCurve::decode(float v) const {
     if (!(v > 0.0f)) return 0.0f;
     if (v >= 1.0f) return white;

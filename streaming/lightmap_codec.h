@@ -37,6 +37,14 @@ struct ToneCurve {
     void validate() const;
 };
 
+// A curve fitted to a lightmap's values: the knee 1/exposure sits at a tenth of
+// the median non-zero channel value, so values from there up to `white` get
+// about the same relative precision (ln(1 + exposure * white) / 255 per code,
+// 2-3 % here); white is `headroom` times the 99.9th percentile (light edits
+// may brighten the scene; brighter values clip). An all-dark lightmap keeps
+// the defaults.
+ToneCurve fit_tone_curve(const FloatImage& lightmap, float headroom = 8.0f);
+
 // 8-bit planar YUV 4:2:0, full range; chroma planes are (width/2) x (height/2).
 struct Yuv420 {
     int width = 0, height = 0;

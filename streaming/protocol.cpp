@@ -215,6 +215,14 @@ CameraMsg parse_camera(const Fields& f) {
     return c;
 }
 
+LightKind parse_light_kind(const Fields& f) {
+    const std::string kind = f.string("kind");
+    if (kind == "directional") return LightKind::Directional;
+    if (kind == "point") return LightKind::Point;
+    if (kind == "spot") return LightKind::Spot;
+    fail(f.name("kind"), "expected directional, point or spot");
+}
+
 LightProps parse_light_props(const Fields& f) {
     LightProps p;
     p.position = f.opt_vec3("position");
@@ -248,11 +256,8 @@ LightEdit parse_light(const Fields& f) {
         e.op = c;
     } else if (op == "add") {
         LightAdd a;
-        const std::string kind = f.string("kind");
-        if (kind == "directional") a.kind = LightKind::Directional;
-        else if (kind == "point") a.kind = LightKind::Point;
-        else if (kind == "spot") a.kind = LightKind::Spot;
-        else fail(f.name("kind"), "expected directional, point or spot");
+        a.kind = parse_light_kind(f);
+        const std::string kind = to_string(a.kind);
         a.props = parse_light_props(f);
         if (a.kind != LightKind::Point && !a.props.direction) fail(f.name("direction"), "missing (needed by " + kind + ")");
         if (a.kind != LightKind::Directional && !a.props.position) fail(f.name("position"), "missing (needed by " + kind + ")");
@@ -322,6 +327,32 @@ Hello parse_hello(const Fields& f) {
     if (h.max_message_bytes < 1024) fail(f.name("max_message_bytes"), "expected an integer >= 1024");
     h.light_edits_need_token = f.boolean("light_edits_need_token");
     return h;
+}
+
+LightsMsg parse_lights(const Fields& f) {
+    const json& list = f.need("lights");
+    if (!list.is_array()) fail(f.name("lights"), "expected an array");
+    if (list.size() > kMaxLightsInMessage) fail(f.name("lights"), "more than " + std::to_string(kMaxLightsInMessage) + " lights");
+    LightsMsg m;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string where = f.name("lights") + "[" + std::to_string(i) + "]";
+        if (!list[i].is_object()) fail(where, "expected an object");
+        const Fields l(list[i], where);
+        LightState s;
+        s.kind = parse_light_kind(l);
+        if (l.find("name")) s.name = l.string("name");
+        const LightProps p = parse_light_props(l);
+        s.position = p.position.value_or(s.position);
+        s.direction = p.direction.value_or(s.direction);
+        s.color = p.color.value_or(s.color);
+        s.intensity = p.intensity.value_or(s.intensity);
+        s.range = p.range.value_or(s.range);
+        s.outer_cone_deg = p.outer_cone_deg.value_or(s.outer_cone_deg);
+        s.inner_cone_deg = p.inner_cone_deg.value_or(std::min(s.inner_cone_deg, s.outer_cone_deg));
+        if (s.inner_cone_deg > s.outer_cone_deg) fail(where + ".inner_cone_deg", "must not exceed outer_cone_deg");
+        m.lights.push_back(s);
+    }
+    return m;
 }
 
 ErrorMsg parse_error_msg(const Fields& f) {
@@ -427,6 +458,18 @@ std::string to_json(const ErrorMsg& e) {
     return dump(j);
 }
 
+std::string to_json(const LightsMsg& m) {
+    json j = base("lights");
+    j["lights"] = json::array();
+    for (const LightState& l : m.lights) {
+        json o{{"kind", to_string(l.kind)}, {"name", l.name}, {"position", vec(l.position)},
+               {"direction", vec(l.direction)}, {"color", vec(l.color)}, {"intensity", l.intensity},
+               {"range", l.range}, {"inner_cone_deg", l.inner_cone_deg}, {"outer_cone_deg", l.outer_cone_deg}};
+        j["lights"].push_back(std::move(o));
+    }
+    return dump(j);
+}
+
 std::string to_json(const Ping& p) {
     json j = base("ping");
     j["id"] = p.id;
@@ -518,6 +561,7 @@ std::variant<ServerMessage, ParseError> parse_server_message(std::string_view te
         if (type == "hello") return ServerMessage{parse_hello(f)};
         if (type == "stats") return ServerMessage{parse_server_stats(f)};
         if (type == "error") return ServerMessage{parse_error_msg(f)};
+        if (type == "lights") return ServerMessage{parse_lights(f)};
         if (type == "ping") return ServerMessage{parse_ping(f)};
         if (type == "pong") return ServerMessage{parse_pong(f)};
         unknown_type(type, "server");

@@ -111,6 +111,29 @@ struct ErrorMsg {
     bool operator==(const ErrorMsg&) const = default;
 };
 
+// The server's whole light list, sent after hello and after every light edit,
+// so clients compute direct light (and shadows) for the lights the lightmap
+// was computed with.
+enum class LightKind { Directional, Point, Spot };
+const char* to_string(LightKind) noexcept;
+struct LightState {
+    LightKind kind{};
+    std::string name;
+    glm::dvec3 position{0.0};             // world, metres (point, spot)
+    glm::dvec3 direction{0.0, -1.0, 0.0}; // unit, the way light travels (directional, spot)
+    glm::dvec3 color{1.0};                // linear RGB, >= 0
+    double intensity = 1.0;               // lux (directional) or candela (point, spot), >= 0
+    double range = 0.0;                   // metres, 0 = infinite
+    double inner_cone_deg = 0.0;          // spot, [0, outer]
+    double outer_cone_deg = 45.0;         // spot, (0, 90]
+    bool operator==(const LightState&) const = default;
+};
+struct LightsMsg {
+    std::vector<LightState> lights;       // at most kMaxLightsInMessage
+    bool operator==(const LightsMsg&) const = default;
+};
+constexpr std::size_t kMaxLightsInMessage = 256;
+
 // ---------------------------------------------------------------- both ways
 
 // Round-trip time: A sends ping{id, time = A's clock}; B answers
@@ -140,8 +163,7 @@ struct CameraMsg {
     bool operator==(const CameraMsg&) const = default;
 };
 
-enum class LightKind { Directional, Point, Spot };
-const char* to_string(LightKind) noexcept;
+
 
 // Fields of a light; every one is optional in a change.
 struct LightProps {
@@ -184,13 +206,14 @@ struct ClientStats {
 };
 
 using ClientMessage = std::variant<CameraMsg, LightEdit, ClientStats, Ping, Pong>;
-using ServerMessage = std::variant<Hello, ServerStats, ErrorMsg, Ping, Pong>;
+using ServerMessage = std::variant<Hello, ServerStats, ErrorMsg, LightsMsg, Ping, Pong>;
 
 // ---------------------------------------------------------------- JSON text
 
 std::string to_json(const Hello&);
 std::string to_json(const ServerStats&);
 std::string to_json(const ErrorMsg&);
+std::string to_json(const LightsMsg&);
 std::string to_json(const Ping&);
 std::string to_json(const Pong&);
 std::string to_json(const CameraMsg&);

@@ -35,8 +35,8 @@ int http_callback(lws* wsi, lws_callback_reasons reason, void* user, void* in, s
 struct StreamServer::Impl {
     lws_sorted_usec_list_t wake = {};   // bounds how long one service() may sleep
     lws_protocols protocols[3] = {};
-    lws_http_mount status_mount = {}, scene_mount = {}, web_mount = {};
-    lws_protocol_vhost_options mimetypes[8] = {};
+    lws_http_mount status_mount = {}, scene_mount = {}, shader_mount = {}, web_mount = {};
+    lws_protocol_vhost_options mimetypes[10] = {};
 };
 
 StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
@@ -44,17 +44,21 @@ StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
     lws_set_log_level(LLL_ERR, nullptr);
     web_root_ = std::filesystem::absolute(options_.web_root).string();
     scene_root_ = std::filesystem::absolute(options_.scene_root).string();
+    shader_root_ = options_.shader_root.empty() ? std::string() : std::filesystem::absolute(options_.shader_root).string();
     Impl& m = *impl_;
     m.protocols[0] = {"http", http_callback, sizeof(SessionData), 0, 0, nullptr, 0};
     m.protocols[1] = {"lightcast.v1", ws_callback, sizeof(SessionData), 4096, 0, nullptr, 0};
     static const char* const kTypes[][2] = {{".gltf", "model/gltf+json"}, {".glb", "model/gltf-binary"},
                                             {".bin", "application/octet-stream"}, {".json", "application/json"},
                                             {".mjs", "text/javascript"}, {".wasm", "application/wasm"},
-                                            {".exr", "image/x-exr"}, {".glsl", "text/plain"}};
-    for (int i = 0; i < 8; ++i) {
+                                            {".exr", "image/x-exr"}, {".glsl", "text/plain"},
+                                            {".vert", "text/plain"}, {".frag", "text/plain"}};
+    constexpr int kCount = sizeof(kTypes) / sizeof(kTypes[0]);
+    static_assert(kCount <= sizeof(Impl::mimetypes) / sizeof(Impl::mimetypes[0]));
+    for (int i = 0; i < kCount; ++i) {
         m.mimetypes[i].name = kTypes[i][0];
         m.mimetypes[i].value = kTypes[i][1];
-        m.mimetypes[i].next = i + 1 < 8 ? &m.mimetypes[i + 1] : nullptr;
+        m.mimetypes[i].next = i + 1 < kCount ? &m.mimetypes[i + 1] : nullptr;
     }
     m.web_mount.mountpoint = "/";
     m.web_mount.mountpoint_len = 1;
@@ -68,6 +72,16 @@ StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
     m.scene_mount.origin = scene_root_.c_str();
     m.scene_mount.def = "scene.gltf";
     m.scene_mount.mount_next = &m.web_mount;
+    if (!shader_root_.empty()) {
+        // The page compiles the same shaders/common/ sources as the native renderer.
+        m.shader_mount = m.web_mount;
+        m.shader_mount.mountpoint = "/shaders";
+        m.shader_mount.mountpoint_len = 8;
+        m.shader_mount.origin = shader_root_.c_str();
+        m.shader_mount.def = nullptr;
+        m.shader_mount.mount_next = &m.web_mount;
+        m.scene_mount.mount_next = &m.shader_mount;
+    }
     m.status_mount.mountpoint = "/status";
     m.status_mount.mountpoint_len = 7;
     m.status_mount.origin = "http";
@@ -119,23 +133,41 @@ void StreamServer::send_text(int client, std::string text) {
 }
 
 void StreamServer::broadcast_frame(const std::vector<std::uint8_t>& frame, bool key) {
-    for (auto& [id, c] : clients_) {
-        if (c.close_code) continue;
-        std::size_t queued = 0;
-        for (const Outgoing& o : c.queue) queued += o.frame;
-        if (queued >= static_cast<std::size_t>(options_.max_queued_frames)) {
-            // It stopped reading: drop what it has not taken, resync on a key frame.
-            std::deque<Outgoing> kept;
-            for (Outgoing& o : c.queue)
-                if (!o.frame) kept.push_back(std::move(o));
-            frames_dropped_ += queued;
-            c.queue = std::move(kept);
-            c.needs_key = true;
-        }
-        if (c.needs_key && !key) continue;
-        c.needs_key = false;
-        enqueue(c, frame.data(), frame.size(), true, true);
+    for (auto& [id, c] : clients_) queue_frame(c, frame, key);
+}
+
+bool StreamServer::send_frame(int client, const std::vector<std::uint8_t>& frame, bool key) {
+    auto it = clients_.find(client);
+    return it != clients_.end() && queue_frame(it->second, frame, key);
+}
+
+bool StreamServer::queue_frame(Client& c, const std::vector<std::uint8_t>& frame, bool key) {
+    if (c.close_code) return false;
+    std::size_t queued = 0;
+    for (const Outgoing& o : c.queue) queued += o.frame;
+    if (queued >= static_cast<std::size_t>(options_.max_queued_frames)) {
+        // It stopped reading: drop what it has not taken, resync on a key frame.
+        std::deque<Outgoing> kept;
+        for (Outgoing& o : c.queue)
+            if (!o.frame) kept.push_back(std::move(o));
+        frames_dropped_ += queued;
+        c.queue = std::move(kept);
+        c.needs_key = true;
     }
+    if (c.needs_key && !key) return false;
+    c.needs_key = false;
+    enqueue(c, frame.data(), frame.size(), true, true);
+    return true;
+}
+
+bool StreamServer::client_needs_key(int client) const {
+    auto it = clients_.find(client);
+    return it != clients_.end() && it->second.needs_key && !it->second.close_code;
+}
+
+StreamServer::ClientTraffic StreamServer::traffic(int client) const {
+    auto it = clients_.find(client);
+    return it == clients_.end() ? ClientTraffic{} : it->second.traffic;
 }
 
 bool StreamServer::any_client_needs_key() const {
@@ -170,6 +202,8 @@ int StreamServer::write_next(Client& c) {
     if (written < static_cast<int>(size)) return -1;
     bytes_sent_ += size;
     frames_sent_ += o.frame;
+    c.traffic.bytes_sent += size;
+    c.traffic.frames_sent += o.frame;
     c.queue.pop_front();
     if (!c.queue.empty() || c.close_code) lws_callback_on_writable(c.wsi);
     return 0;
@@ -194,6 +228,7 @@ int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::s
                 const std::string hello = hooks_.on_open(id);
                 enqueue(c, hello.data(), hello.size(), false, false);
             }
+            if (hooks_.on_ready) hooks_.on_ready(id);
             return 0;
         }
         case LWS_CALLBACK_RECEIVE: {

@@ -25,6 +25,7 @@ struct StreamServerOptions {
     int port = 8080;                      // 0: any free port (see StreamServer::port())
     std::filesystem::path web_root;       // served at /
     std::filesystem::path scene_root;     // served at /scene/
+    std::filesystem::path shader_root;    // served at /shaders/ (empty: not served)
     std::size_t max_message_bytes = 64 * 1024;   // larger client messages close the socket (1009)
     int max_clients = 64;                 // more are refused (close 1013, try again later)
     int max_queued_frames = 3;            // a client further behind drops them and resyncs on a key frame
@@ -32,6 +33,7 @@ struct StreamServerOptions {
 
 struct StreamServerHooks {
     std::function<std::string(int client)> on_open;                 // returns the hello text
+    std::function<void(int client)> on_ready;                       // after the hello is queued
     std::function<void(int client, std::string_view text)> on_text; // a complete client text message
     std::function<void(int client, std::string_view bytes)> on_binary;  // clients send none in v1
     std::function<void(int client)> on_close;
@@ -55,6 +57,14 @@ public:
     // (new, or resyncing) only receives key frames.
     void broadcast_frame(const std::vector<std::uint8_t>& frame, bool key);
     bool any_client_needs_key() const;
+    // Queues a frame for one client (its own stream); false when it was not
+    // queued (unknown or closing client, or a delta frame while it needs a key).
+    bool send_frame(int client, const std::vector<std::uint8_t>& frame, bool key);
+    bool client_needs_key(int client) const;
+    struct ClientTraffic {
+        std::uint64_t bytes_sent = 0, frames_sent = 0;   // written to the socket
+    };
+    ClientTraffic traffic(int client) const;
     void close_client(int client, int code, std::string reason);
     // Sends a close frame (1001 going away) to every client and services the
     // network until they are gone or `timeout_ms` passed.
@@ -82,11 +92,13 @@ private:
         std::string rx;
         bool rx_binary = false;
         bool needs_key = true;
+        ClientTraffic traffic;
         int close_code = 0;
         std::string close_reason;
     };
     void enqueue(Client& c, const void* data, std::size_t size, bool binary, bool frame);
     int write_next(Client& c);
+    bool queue_frame(Client& c, const std::vector<std::uint8_t>& frame, bool key);
 
     StreamServerOptions options_;
     StreamServerHooks hooks_;
@@ -94,7 +106,7 @@ private:
     int port_ = 0;
     int next_id_ = 1;
     std::map<int, Client> clients_;
-    std::string web_root_, scene_root_;
+    std::string web_root_, scene_root_, shader_root_;
     std::uint64_t frames_sent_ = 0, bytes_sent_ = 0, frames_dropped_ = 0;
     struct Impl;
     std::unique_ptr<Impl> impl_;

@@ -91,6 +91,16 @@ std::string camera_json(double t, glm::vec3 eye) {
     return proto::to_json(m);
 }
 
+// Reads text messages (skipping frames and other texts) until one has `type`.
+std::optional<std::string> next_text_of_type(WsTestClient& c, ServerFixture& f, const std::string& type) {
+    const std::string needle = "\"type\":\"" + type + "\"";
+    while (auto m = c.receive(f.pump())) {
+        if (m->opcode == 1 && m->text().find(needle) != std::string::npos) return m->text();
+        if (m->opcode == 8) return std::nullopt;
+    }
+    return std::nullopt;
+}
+
 double psnr(const ByteImage& a, const ByteImage& b) {
     double mse = 0.0;
     for (std::size_t i = 0; i < a.rgba.size(); ++i) {
@@ -102,6 +112,21 @@ double psnr(const ByteImage& a, const ByteImage& b) {
     return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
 }
 
+// Of the A texels (right half) where two expected frames differ clearly,
+// the share where `decoded` is closer to `own` than to `other`.
+double share_closer_to_own(const ByteImage& decoded, const ByteImage& own, const ByteImage& other, std::size_t* count) {
+    std::size_t n = 0, closer = 0;
+    for (int y = 0; y < own.height; ++y)
+        for (int x = own.width / 2; x < own.width; ++x) {
+            const std::size_t i = (static_cast<std::size_t>(y) * own.width + x) * 4;
+            if (std::abs(int(own.rgba[i]) - int(other.rgba[i])) < 16) continue;
+            ++n;
+            closer += std::abs(int(decoded.rgba[i]) - int(own.rgba[i])) < std::abs(int(decoded.rgba[i]) - int(other.rgba[i]));
+        }
+    *count = n;
+    return n ? double(closer) / double(n) : 0.0;
+}
+
 }  // namespace
 
 TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[server]") {
@@ -111,14 +136,14 @@ TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[
     CHECK(hello.lightmap_size == 64);
     CHECK(hello.frame_width == 128);
     CHECK(hello.scene_url == "/scene/scene.gltf");
-    CHECK(hello.codec == f.server->encoder().codec_string());
+    CHECK(hello.codec == f.server->codec_string());
     const auto frame = next_frame(c, f);
     REQUIRE(frame);
     CHECK(frame->first.key_frame);
     test::Decoder decoder;
     ByteImage decoded;
     REQUIRE(decoder.decode(frame->second, decoded));
-    const ByteImage expected = pack_lightmap(f.server->lightmap(), f.server->encoder().curve());
+    const ByteImage expected = pack_lightmap(f.server->client_lightmap(int(hello.client_id)), f.server->options().curve);
     const double p = psnr(decoded, expected);
     std::cout << "key frame " << frame->second.size() << " bytes, PSNR against the lightmap " << p << " dB\n";
     CHECK(p > 30.0);   // an atlas with hard chart edges in 4:2:0 (docs/codec.md)
@@ -153,11 +178,20 @@ TEST_CASE("light edits need the token and then change the lightmap", "[server]")
     const FloatImage before = f.server->lightmap();
     c.send_text(R"({"type":"light","token":"wrong","op":"change","index":0,"intensity":20})");
     std::vector<std::string> texts;
-    // An error comes back and no frame is made for it.
-    auto m = c.receive(f.pump());
-    REQUIRE(m);
-    CHECK(m->text().find("unauthorized") != std::string::npos);
+    // An error comes back and nothing changes.
+    auto error = next_text_of_type(c, f, "error");
+    REQUIRE(error);
+    CHECK(error->find("unauthorized") != std::string::npos);
+    CHECK(f.server->lights()[0].intensity != 20.0f);
     c.send_text(R"({"type":"light","token":"open-sesame","op":"change","index":0,"intensity":20})");
+    // Every client hears the new light list (it draws direct light itself).
+    const auto lights = next_text_of_type(c, f, "lights");
+    REQUIRE(lights);
+    auto parsed = proto::parse_server_message(*lights);
+    REQUIRE(std::holds_alternative<proto::ServerMessage>(parsed));
+    const auto& list = std::get<proto::LightsMsg>(std::get<proto::ServerMessage>(parsed)).lights;
+    REQUIRE(list.size() == f.scene.lights.size());
+    CHECK(list[0].intensity == Approx(20.0));
     const auto frame = next_frame(c, f, &texts);
     REQUIRE(frame);
     const FloatImage after = f.server->lightmap();
@@ -166,9 +200,54 @@ TEST_CASE("light edits need the token and then change the lightmap", "[server]")
     std::cout << "largest lightmap change after the light edit: " << change << "\n";
     CHECK(change > 1e-3);
     c.send_text(R"({"type":"light","token":"open-sesame","op":"remove","index":7})");
-    while ((m = c.receive(f.pump())) && m->opcode != 1) {}   // frames of the fill may come first
-    REQUIRE(m);
-    CHECK(m->text().find("bad_light") != std::string::npos);
+    error = next_text_of_type(c, f, "error");
+    REQUIRE(error);
+    CHECK(error->find("bad_light") != std::string::npos);
+}
+
+TEST_CASE("each client's stream carries the specular part of its own view", "[server]") {
+    ServerFixture f;
+    WsTestClient a(f.server->port(), f.pump()), b(f.server->port(), f.pump());
+    const int id_a = int(expect_hello(a, f).client_id), id_b = int(expect_hello(b, f).client_id);
+    a.send_text(camera_json(0.1, {-0.8f, 1.2f, 3.0f}));
+    b.send_text(camera_json(0.1, {0.8f, 0.4f, 3.0f}));
+    // Decode both streams until they fall quiet (the camera is still: the
+    // fill finishes and frames stop).
+    test::Decoder dec_a, dec_b;
+    ByteImage last_a, last_b;
+    int frames_a = 0, frames_b = 0;
+    for (bool any = true; any;) {
+        any = false;
+        for (auto [c, dec, last, n] : {std::tuple{&a, &dec_a, &last_a, &frames_a}, std::tuple{&b, &dec_b, &last_b, &frames_b}}) {
+            if (auto frame = next_frame(*c, f, nullptr, 600)) {
+                REQUIRE(dec->decode(frame->second, *last));
+                ++*n;
+                any = true;
+            }
+        }
+    }
+    REQUIRE(frames_a >= 2);
+    REQUIRE(frames_b >= 2);
+    const FloatImage lm_a = f.server->client_lightmap(id_a), lm_b = f.server->client_lightmap(id_b);
+    double rgb_diff = 0.0, a_diff = 0.0;
+    for (std::size_t i = 0; i < lm_a.rgba.size(); ++i) {
+        const double d = std::abs(lm_a.rgba[i] - lm_b.rgba[i]);
+        if (i % 4 == 3) a_diff = std::max(a_diff, d);
+        else rgb_diff = std::max(rgb_diff, d);
+    }
+    std::cout << "per-client specular: largest A difference between two views " << a_diff << ", RGB " << rgb_diff << "\n";
+    CHECK(rgb_diff == 0.0);   // diffuse light is shared
+    CHECK(a_diff > 0.01);     // specular light is not
+    // Each client decoded its own lightmap, not the other's.
+    const ByteImage own_a = pack_lightmap(lm_a, f.server->options().curve), own_b = pack_lightmap(lm_b, f.server->options().curve);
+    std::size_t n_a = 0, n_b = 0;
+    const double share_a = share_closer_to_own(last_a, own_a, own_b, &n_a);
+    const double share_b = share_closer_to_own(last_b, own_b, own_a, &n_b);
+    std::cout << "of " << n_a << " specular texels that differ between the views, client A's stream is closer to its own view at "
+              << 100.0 * share_a << " %, client B's at " << 100.0 * share_b << " %\n";
+    CHECK(n_a > 20);
+    CHECK(share_a > 0.9);
+    CHECK(share_b > 0.9);
 }
 
 TEST_CASE("garbage, truncated and huge messages leave the server serving others", "[server][bad-input]") {

@@ -2,6 +2,7 @@
 
 #include "engine/gltf_writer.h"
 #include "engine/log.h"
+#include "engine/shader.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,6 +31,29 @@ void apply_props(Light& l, const proto::LightProps& p) {
     l.inner_cone = std::min(l.inner_cone, l.outer_cone);
 }
 
+proto::LightState state_of(const Light& l) {
+    proto::LightState s;
+    s.kind = l.type == LightType::Directional ? proto::LightKind::Directional
+             : l.type == LightType::Spot      ? proto::LightKind::Spot
+                                              : proto::LightKind::Point;
+    s.name = l.name;
+    s.position = glm::dvec3(l.position);
+    s.direction = glm::dvec3(l.direction);
+    s.color = glm::dvec3(l.color);
+    s.intensity = l.intensity;
+    s.range = l.range;
+    s.inner_cone_deg = glm::degrees(static_cast<double>(l.inner_cone));
+    s.outer_cone_deg = glm::degrees(static_cast<double>(l.outer_cone));
+    return s;
+}
+
+// Shared RGB with a client's own A.
+FloatImage with_alpha_of(const FloatImage& rgb, const FloatImage& alpha) {
+    FloatImage out = rgb;
+    for (std::size_t i = 3; i < out.rgba.size(); i += 4) out.rgba[i] = alpha.rgba[i];
+    return out;
+}
+
 CameraPose pose_of(const proto::CameraMsg& m) {
     CameraPose p;
     p.time = m.time;
@@ -48,19 +72,29 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
       gpu_(scene),
       current_lights_(scene.lights),
       scheduler_({options_.bake.lightmap, options_.fill_rows_per_frame}) {
-    std::filesystem::create_directories(options_.network.scene_root);
-    write_gltf(scene, options_.network.scene_root / "scene.gltf");
     lights_.update(gpu_, current_lights_);
     baker_ = std::make_unique<LightmapBaker>(gpu_, lights_, options_.bake);
     last_ = baker_->run_frame(scheduler_.plan({true, false, false}), {});
-    encoder_ = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve);
+    ++frames_computed_;
+    if (options_.fit_curve) options_.curve = fit_tone_curve(baker_->read_lightmap());
+    log_info("tone curve: ", options_.curve.json());
+    // The codec string comes from the SPS x264 writes for these settings.
+    auto encoder = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve);
+    codec_string_ = encoder->codec_string();
+    if (!options_.per_client_specular) shared_encoder_ = std::move(encoder);
+    if (!options_.listen) return;
+
+    if (options_.network.shader_root.empty()) options_.network.shader_root = shader_dir();
+    std::filesystem::create_directories(options_.network.scene_root);
+    write_gltf(scene, options_.network.scene_root / "scene.gltf");
     StreamServerHooks hooks;
     hooks.on_open = [this](int c) { return on_open(c); };
+    hooks.on_ready = [this](int c) { on_ready(c); };
     hooks.on_text = [this](int c, std::string_view t) { on_text(c, t); };
     hooks.on_binary = [this](int c, std::string_view) { net_->close_client(c, proto::kCloseUnsupportedData, "v1 clients send no binary messages"); };
     hooks.on_close = [this](int c) {
         clients_.erase(c);
-        if (specular_client_ == c) specular_client_ = 0;
+        if (newest_client_ == c) newest_client_ = 0;
     };
     hooks.status_json = [this] { return status_json(); };
     net_ = std::make_unique<StreamServer>(options_.network, hooks);
@@ -78,16 +112,33 @@ double RenderServer::now() const {
 }
 
 std::string RenderServer::on_open(int client) {
-    clients_[client] = ClientState{};
+    ClientState& c = clients_[client];
+    c.stats_time = now();
+    if (options_.per_client_specular) {
+        // Starts from the shared lightmap; its own view's A replaces the
+        // shared one as soon as it sends a camera.
+        const int n = options_.bake.lightmap;
+        c.specular = Texture::create(GL_TEXTURE_2D);
+        glTextureStorage2D(c.specular.id(), 1, GL_RGBA16F, n, n);
+        glCopyImageSubData(baker_->lightmap(), GL_TEXTURE_2D, 0, 0, 0, 0, c.specular.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
+                           n, n, 1);
+        c.encoder = std::make_unique<LightmapEncoder>(n, options_.codec, options_.curve);
+    }
     proto::Hello h = proto::make_hello(static_cast<std::uint32_t>(options_.bake.lightmap));
     h.client_id = static_cast<std::uint64_t>(client);
     h.scene_url = "/scene/scene.gltf";
-    h.codec = encoder_->codec_string();
-    h.tone_curve = nlohmann::json::parse(encoder_->curve().json());
+    h.codec = codec_string_;
+    h.tone_curve = nlohmann::json::parse(options_.curve.json());
     h.frame_rate = options_.fps;
     h.max_message_bytes = options_.network.max_message_bytes;
     h.light_edits_need_token = true;
     return proto::to_json(h);
+}
+
+void RenderServer::on_ready(int client) {
+    proto::LightsMsg m;
+    for (const Light& l : current_lights_) m.lights.push_back(state_of(l));
+    net_->send_text(client, proto::to_json(m));
 }
 
 void RenderServer::reply_error(int client, const std::string& code, const std::string& message) {
@@ -109,10 +160,11 @@ void RenderServer::on_text(int client, std::string_view text) {
         ClientState& c = clients_[client];
         if (c.reckoning.add(pose_of(*cam))) {
             c.has_pose = true;
+            c.pose_time = cam->time;
             c.last_seen = now();
             camera_moved_ = true;
-            specular_client_ = client;
-            specular_pose_time_ = cam->time;
+            newest_client_ = client;
+            newest_pose_time_ = cam->time;
         }
     } else if (const auto* edit = std::get_if<proto::LightEdit>(&m)) {
         handle(client, *edit);
@@ -141,21 +193,44 @@ void RenderServer::handle(int client, const proto::LightEdit& edit) {
         if (remove->index >= n) return reply_error(client, proto::kBadLight, cat("light ", remove->index, " does not exist (", n, " lights)"));
         current_lights_.erase(current_lights_.begin() + remove->index);
     }
+    lights_edited();
+}
+
+void RenderServer::set_lights(std::vector<Light> lights) {
+    if (lights.size() > static_cast<std::size_t>(kMaxLights)) lights.resize(kMaxLights);
+    current_lights_ = std::move(lights);
+    lights_edited();
+}
+
+void RenderServer::lights_edited() {
     lights_changed_ = true;
+    if (!net_) return;
+    // Every client draws direct light itself: it needs the new list.
+    proto::LightsMsg m;
+    for (const Light& l : current_lights_) m.lights.push_back(state_of(l));
+    const std::string text = proto::to_json(m);
+    for (const auto& [id, c] : clients_) net_->send_text(id, text);
+}
+
+void RenderServer::set_local_camera(const CameraPose& pose) {
+    if (local_.add(pose)) camera_moved_ = true;
 }
 
 std::vector<CameraPose> RenderServer::marking_cameras() const {
-    // The client whose view the specular part follows comes first; then every
-    // client's current pose, then the predicted ones while there is room.
-    std::vector<int> order;
-    if (specular_client_ && clients_.count(specular_client_) && clients_.at(specular_client_).has_pose)
-        order.push_back(specular_client_);
+    // The view the shared A follows comes first (the local viewer, else the
+    // newest client camera); then every other current pose, then predicted
+    // ones while there is room.
+    std::vector<const DeadReckoning*> order;
+    if (!local_.empty()) order.push_back(&local_);
+    if (newest_client_ && clients_.count(newest_client_) && clients_.at(newest_client_).has_pose)
+        order.push_back(&clients_.at(newest_client_).reckoning);
     for (const auto& [id, c] : clients_)
-        if (c.has_pose && id != specular_client_) order.push_back(id);
+        if (c.has_pose && id != newest_client_) order.push_back(&c.reckoning);
     std::vector<CameraPose> cameras;
-    for (int id : order) cameras.push_back(clients_.at(id).reckoning.latest());
-    for (int id : order)
-        for (const CameraPose& p : clients_.at(id).reckoning.predict())
+    for (const DeadReckoning* r : order)
+        if (cameras.size() < kMaxMarkCameras) cameras.push_back(r->latest());
+    for (const DeadReckoning* r : order)
+        for (const CameraPose& p : r->predict())
             if (cameras.size() < kMaxMarkCameras) cameras.push_back(p);
     return cameras;
 }
@@ -169,44 +244,133 @@ void RenderServer::frame() {
     camera_moved_ = lights_changed_ = false;
     const FramePlan plan = scheduler_.plan(events);
     last_ = baker_->run_frame(plan, cameras);
+    ++frames_computed_;
     if (last_.strategy != Strategy::Idle)
         log_debug("server frame: ", to_string(last_.strategy), ", ", last_.marked, " texels marked");
+    if (!net_ || net_->client_count() == 0) return;
+    const bool changed = last_.marked > 0;
+    if (options_.per_client_specular) send_per_client_frames(changed);
+    else send_shared_frame(changed);
+}
+
+void RenderServer::send_per_client_frames(bool changed) {
+    StageTimer timer;
+    std::optional<FloatImage> shared;
+    for (auto& [id, c] : clients_) {
+        const bool need_key = net_->client_needs_key(id);
+        if (!changed && !need_key) continue;
+        // Its own view's specular part over the texels this frame marked.
+        if (changed && c.has_pose && last_.marked_specular > 0)
+            baker_->trace_specular(c.specular.id(), c.reckoning.latest().position, &timer);
+        if (!shared) shared = baker_->read_lightmap();
+        bool is_key = false;
+        std::vector<std::uint8_t> au;
+        {
+            StageScope scope(&timer, "encode");
+            au = c.encoder->encode(with_alpha_of(*shared, baker_->read_texture(c.specular.id())), need_key, &is_key);
+        }
+        proto::FrameHeader header;
+        header.key_frame = is_key;
+        header.frame_number = c.frame_number++;
+        header.server_time_us = static_cast<std::uint64_t>(now() * 1e6);
+        header.has_pose_time = c.has_pose;
+        header.pose_time = c.has_pose ? c.pose_time : 0.0;
+        header.marked_texels = static_cast<std::uint32_t>(last_.marked);
+        if (net_->send_frame(id, proto::encode_frame(header, au), is_key)) {
+            c.last_frame_time = now();
+            ++frames_encoded_;
+        } else {
+            --c.frame_number;   // not sent: the next one keeps the numbering gap-free
+        }
+    }
+    for (const auto& [name, t] : timer.totals()) {
+        StageTime& s = last_.stages[name == "specular" ? "specular_clients" : name];
+        s.cpu_ms += t.cpu_ms;
+        s.gpu_ms += t.gpu_ms;
+        s.runs += t.runs;
+    }
+}
+
+void RenderServer::send_shared_frame(bool changed) {
     const bool need_key = net_->any_client_needs_key();
-    if (last_.marked == 0 && !need_key) return;   // nothing changed: nothing to send
-    if (net_->client_count() == 0) return;
+    if (!changed && !need_key) return;
     bool is_key = false;
-    const std::vector<std::uint8_t> au = encoder_->encode(baker_->read_lightmap(), need_key, &is_key);
+    const std::vector<std::uint8_t> au = shared_encoder_->encode(baker_->read_lightmap(), need_key, &is_key);
     proto::FrameHeader header;
     header.key_frame = is_key;
     header.frame_number = frame_number_++;
     header.server_time_us = static_cast<std::uint64_t>(now() * 1e6);
-    header.has_pose_time = specular_client_ != 0;
-    header.pose_time = header.has_pose_time ? specular_pose_time_ : 0.0;
+    header.has_pose_time = newest_client_ != 0;
+    header.pose_time = header.has_pose_time ? newest_pose_time_ : 0.0;
     header.marked_texels = static_cast<std::uint32_t>(last_.marked);
     net_->broadcast_frame(proto::encode_frame(header, au), is_key);
+    for (auto& [id, c] : clients_) c.last_frame_time = now();
     ++frames_encoded_;
 }
 
+void RenderServer::send_stats() {
+    const double t = now();
+    std::map<std::string, double> stage_ms;
+    for (const auto& [name, s] : last_.stages) stage_ms[name] = s.cpu_ms;
+    for (auto& [id, c] : clients_) {
+        const StreamServer::ClientTraffic traffic = net_->traffic(id);
+        const double dt = std::max(t - c.stats_time, 1e-3);
+        proto::ServerStats s;
+        s.clients = static_cast<std::uint32_t>(clients_.size());
+        s.frames_sent = traffic.frames_sent;
+        s.bitrate_kbps = (traffic.bytes_sent - c.stats_bytes) * 8.0 / 1000.0 / dt;
+        s.fps = (traffic.frames_sent - c.stats_frames) / dt;
+        s.marked_texels = last_.marked;
+        s.lightmap_age_ms = c.last_frame_time > 0.0 ? (t - c.last_frame_time) * 1000.0 : 0.0;
+        s.stage_ms = stage_ms;
+        s.extra = {{"strategy", to_string(last_.strategy)}, {"per_client_specular", options_.per_client_specular}};
+        net_->send_text(id, proto::to_json(s));
+        c.stats_time = t;
+        c.stats_bytes = traffic.bytes_sent;
+        c.stats_frames = traffic.frames_sent;
+    }
+}
+
 void RenderServer::step(int timeout_ms) {
-    net_->service(timeout_ms);
+    if (net_) net_->service(timeout_ms);
     const auto t = std::chrono::steady_clock::now();
+    if (net_ && now() >= next_stats_) {
+        next_stats_ = now() + options_.stats_interval_s;
+        send_stats();
+    }
     if (t < next_frame_) return;
     next_frame_ = t + std::chrono::microseconds(static_cast<long long>(1e6 / options_.fps));
     frame();
 }
 
+FloatImage RenderServer::client_lightmap(int client) const {
+    auto it = clients_.find(client);
+    if (it == clients_.end() || !options_.per_client_specular) return baker_->read_lightmap();
+    return with_alpha_of(baker_->read_lightmap(), baker_->read_texture(it->second.specular.id()));
+}
+
+std::vector<int> RenderServer::client_ids() const {
+    std::vector<int> ids;
+    for (const auto& [id, c] : clients_) ids.push_back(id);
+    return ids;
+}
+
+double RenderServer::bitrate_kbps() const { return bytes_sent() * 8.0 / 1000.0 / std::max(now(), 1e-3); }
+
 std::string RenderServer::status_json() const {
     nlohmann::json stages = nlohmann::json::object();
     for (const auto& [name, s] : last_.stages) stages[name] = {{"cpu_ms", s.cpu_ms}, {"gpu_ms", s.gpu_ms}};
     const double seconds = std::max(now(), 1e-3);
-    return nlohmann::json{{"clients", net_->client_count()},
+    return nlohmann::json{{"clients", clients()},
+                          {"frames_computed", frames_computed_},
                           {"frames_encoded", frames_encoded_},
-                          {"frames_sent", net_->frames_sent()},
-                          {"frames_dropped", net_->frames_dropped()},
-                          {"bytes_sent", net_->bytes_sent()},
-                          {"bitrate_kbps", net_->bytes_sent() * 8.0 / 1000.0 / seconds},
+                          {"frames_sent", net_ ? net_->frames_sent() : 0},
+                          {"frames_dropped", net_ ? net_->frames_dropped() : 0},
+                          {"bytes_sent", bytes_sent()},
+                          {"bitrate_kbps", bitrate_kbps()},
                           {"lightmap", options_.bake.lightmap},
-                          {"codec", encoder_->codec_string()},
+                          {"codec", codec_string_},
+                          {"per_client_specular", options_.per_client_specular},
                           {"strategy", to_string(last_.strategy)},
                           {"marked_texels", last_.marked},
                           {"stages", stages},

@@ -2,8 +2,18 @@
 // light edits of every connected client, streamed as H.264 lightmap frames
 // (streaming/). Single-threaded: step() services the network and, when a
 // frame is due, runs the update scheduler and encodes what changed.
+//
+// Diffuse light (RGB) is shared: marking is the union over every client's
+// current and predicted views. The specular part (A) depends on the eye, so
+// each client has its own A texture and its own encoder: the stream a client
+// receives was computed for its own view (per_client_specular; off, one stream
+// is broadcast with A for the newest camera).
+//
+// The studio runs the same loop in process with listen = false (no network)
+// or true (--serve), feeding its own view through set_local_camera().
 #pragma once
 
+#include "engine/gl_objects.h"
 #include "engine/gpu_scene.h"
 #include "engine/light_set.h"
 #include "gi/dead_reckoning.h"
@@ -16,56 +26,89 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <optional>
 
 namespace lc {
 
 struct RenderServerOptions {
     StreamServerOptions network;
+    bool listen = true;             // false: no network at all (the studio without --serve)
     BakeOptions bake;
     int fill_rows_per_frame = 64;
     double fps = 30.0;              // server frame rate: scheduler steps per second
     CodecOptions codec;
     ToneCurve curve;
+    bool fit_curve = true;          // fit `curve` to the first lightmap (fit_tone_curve)
+    bool per_client_specular = true;   // each client's stream has A for its own view
     std::string token;              // light edits need it; empty: edits refused
     int max_errors = 10;            // bad messages tolerated per client before a 1008 close
+    double stats_interval_s = 1.0;  // how often each client gets a `stats` message
 };
 
 class RenderServer {
 public:
-    // `scene` must be atlased; it is written as glTF to network.scene_root.
-    // Needs a current GL context; bakes the first lightmap.
+    // `scene` must be atlased; it is written as glTF to network.scene_root
+    // (when listening). Needs a current GL context; bakes the first lightmap.
     RenderServer(const Scene& scene, RenderServerOptions options);
     ~RenderServer();
 
-    int port() const { return net_->port(); }
+    int port() const { return net_ ? net_->port() : 0; }
     // Services the network for up to `timeout_ms`, then runs a frame if one is due.
     void step(int timeout_ms = 5);
-    // Runs a frame now (tests and benchmarks).
+    // Runs a frame now (tests, benchmarks, the studio's own loop).
     void frame();
     // Services the network only (benchmarks that run frames themselves).
-    void service(int timeout_ms) { net_->service(timeout_ms); }
-    void shutdown() { net_->shutdown(); }
+    void service(int timeout_ms) { if (net_) net_->service(timeout_ms); }
+    void shutdown() { if (net_) net_->shutdown(); }
 
-    std::size_t clients() const { return net_->client_count(); }
+    // A viewer in this process (the studio): it marks like a client, and the
+    // shared lightmap's A (lightmap()) follows it.
+    void set_local_camera(const CameraPose& pose);
+    // Light edits from this process; clients get the new `lights` list.
+    const std::vector<Light>& lights() const { return current_lights_; }
+    void set_lights(std::vector<Light> lights);
+
+    std::size_t clients() const { return net_ ? net_->client_count() : 0; }
     std::uint64_t frames_encoded() const { return frames_encoded_; }
-    std::uint64_t bytes_sent() const { return net_->bytes_sent(); }
+    std::uint64_t frames_computed() const { return frames_computed_; }
+    std::uint64_t bytes_sent() const { return net_ ? net_->bytes_sent() : 0; }
+    double bitrate_kbps() const;    // average over the server's lifetime
     const FrameStats& last_frame() const { return last_; }
     std::string status_json() const;
-    FloatImage lightmap() const { return baker_->read_lightmap(); }   // what the last frame encoded
-    const LightmapEncoder& encoder() const { return *encoder_; }
+    FloatImage lightmap() const { return baker_->read_lightmap(); }   // the shared lightmap
+    // What the last frame sent to `client` encoded (shared RGB, the client's A).
+    FloatImage client_lightmap(int client) const;
+    std::vector<int> client_ids() const;
+    const LightmapBaker& baker() const { return *baker_; }
+    const GpuScene& gpu_scene() const { return gpu_; }
+    const LightSet& light_set() const { return lights_; }
+    const RenderServerOptions& options() const { return options_; }
+    const std::string& codec_string() const { return codec_string_; }
 
 private:
     struct ClientState {
         DeadReckoning reckoning;
         bool has_pose = false;
+        double pose_time = 0.0;   // client time of the pose its A follows
         double last_seen = 0.0;   // server time of the last camera
+        double last_frame_time = 0.0;   // server time its last frame was computed
         int errors = 0;
+        Texture specular;         // RGBA16F; A = the specular part for its view
+        std::unique_ptr<LightmapEncoder> encoder;
+        std::uint32_t frame_number = 0;
+        double stats_time = 0.0;
+        std::uint64_t stats_bytes = 0, stats_frames = 0;
     };
     std::string on_open(int client);
+    void on_ready(int client);
     void on_text(int client, std::string_view text);
     void handle(int client, const proto::LightEdit& edit);
     void reply_error(int client, const std::string& code, const std::string& message);
     std::vector<CameraPose> marking_cameras() const;
+    void lights_edited();
+    void send_per_client_frames(bool changed);
+    void send_shared_frame(bool changed);
+    void send_stats();
     double now() const;
 
     const Scene& scene_;
@@ -75,15 +118,18 @@ private:
     std::vector<Light> current_lights_;
     std::unique_ptr<LightmapBaker> baker_;
     UpdateScheduler scheduler_;
-    std::unique_ptr<LightmapEncoder> encoder_;
+    std::unique_ptr<LightmapEncoder> shared_encoder_;   // broadcast mode only
+    std::string codec_string_;
     std::unique_ptr<StreamServer> net_;
     std::map<int, ClientState> clients_;
+    DeadReckoning local_;
     bool camera_moved_ = false, lights_changed_ = false;
-    int specular_client_ = 0;          // whose view the specular part follows (the latest camera)
-    double specular_pose_time_ = 0.0;
+    int newest_client_ = 0;            // broadcast mode: whose view A follows (the latest camera)
+    double newest_pose_time_ = 0.0;
     std::uint32_t frame_number_ = 0;
-    std::uint64_t frames_encoded_ = 0;
+    std::uint64_t frames_encoded_ = 0, frames_computed_ = 0;
     FrameStats last_;
+    double next_stats_ = 0.0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), next_frame_;
 };
 

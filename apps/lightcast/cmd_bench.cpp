@@ -63,9 +63,11 @@ std::string stage_group(const std::string& stage) {
 }  // namespace
 
 int run_bench_stream(int argc, char** argv);
+int run_bench_error(int argc, char** argv);
 
 int run_bench(int argc, char** argv) {
     if (argc >= 2 && std::strcmp(argv[1], "stream") == 0) return run_bench_stream(argc, argv);
+    if (argc >= 2 && std::strcmp(argv[1], "error") == 0) return run_bench_error(argc, argv);
     if (argc < 2 || std::strcmp(argv[1], "vrlm") != 0) {
         if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
             std::puts("usage: lightcast bench vrlm|stream [options]\n\nbenchmarks:\n"

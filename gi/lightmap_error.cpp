@@ -1,0 +1,63 @@
+#include "gi/lightmap_error.h"
+
+#include "engine/log.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace lc {
+
+double lightmap_luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
+                             const LightmapErrorOptions& options) {
+    if (test.width != reference.width || test.height != reference.height)
+        throw std::invalid_argument(cat("lightmap error: sizes differ (", test.width, "x", test.height, " against reference ",
+                                        reference.width, "x", reference.height, ")"));
+    const std::size_t n = std::size_t(reference.width) * reference.height;
+    if (test.rgba.size() != n * 4 || reference.rgba.size() != n * 4)
+        throw std::invalid_argument("lightmap error: an image's pixel data does not match its size");
+    if (mask.size() != n)
+        throw std::invalid_argument(cat("lightmap error: mask has ", mask.size(), " entries for ", n, " texels"));
+    if (!(options.floor_fraction >= 0.0)) throw std::invalid_argument("lightmap error: floor fraction must be >= 0");
+
+    // Two passes: the floor needs the mean reference first.
+    LightmapError e;
+    std::vector<std::size_t> used;
+    double sum_ref = 0.0, sum_test = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!mask[i]) continue;
+        const double r = lightmap_luminance(&reference.rgba[4 * i]), t = lightmap_luminance(&test.rgba[4 * i]);
+        if (!std::isfinite(r) || !std::isfinite(t)) {
+            ++e.non_finite;
+            continue;
+        }
+        used.push_back(i);
+        sum_ref += r;
+        sum_test += t;
+    }
+    e.compared = used.size();
+    if (used.empty()) return e;
+    const double count = double(used.size());
+    e.mean_reference = sum_ref / count;
+    e.mean_test = sum_test / count;
+    e.floor = options.floor_fraction * e.mean_reference;
+    double sq = 0.0, rel = 0.0, bias = 0.0;
+    for (std::size_t i : used) {
+        const double r = lightmap_luminance(&reference.rgba[4 * i]), d = lightmap_luminance(&test.rgba[4 * i]) - r;
+        sq += d * d;
+        bias += d;
+        e.max_abs = std::max(e.max_abs, std::abs(d));
+        const double denom = std::max(r, e.floor);
+        // A reference that is zero everywhere: exact match or infinitely wrong.
+        rel += denom > 0.0 ? std::abs(d) / denom : (d == 0.0 ? 0.0 : HUGE_VAL);
+    }
+    e.rmse = std::sqrt(sq / count);
+    e.bias = bias / count;
+    e.mean_relative = rel / count;
+    e.relative_rmse = e.mean_reference > 0.0 ? e.rmse / e.mean_reference : 0.0;
+    return e;
+}
+
+}  // namespace lc

@@ -1,0 +1,95 @@
+// Ground truth for the lightmap: a CPU Monte Carlo path tracer (Embree 3 for
+// the ray queries, no GL) that computes, for every lightmap texel, the same
+// quantity the cone tracer stores in RGB: the diffuse *indirect* irradiance /
+// pi at the texel's surface point, albedo-free (see docs/reference.md).
+//
+// "Indirect" means what the voxel cone tracer gathers: light arriving from
+// other surfaces, i.e. their emission plus everything they reflect (lit by
+// the punctual lights or by other surfaces, any number of bounces). The
+// punctual lights' own direct light at the texel is the client's job and is
+// left out, as in shaders/inject_light.comp + shaders/gi/cone_trace.glsl.
+//
+// Per texel: `spp` paths from the texel's surface point, cosine-weighted
+// directions (so each path's radiance is an unbiased estimate of E / pi),
+// next-event estimation to the punctual lights at every hit (evaluated as
+// shaders/common/punctual_light.glsl does), Lambertian surfaces with the
+// base colour (texture included) times (1 - metallic), Russian roulette from
+// bounce 3 on. Deterministic for a seed, whatever the thread count.
+#pragma once
+
+#include "engine/image_io.h"
+#include "engine/scene.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace lc {
+
+struct ReferenceOptions {
+    int lightmap = 1024;          // texels per edge: the resolution the scene's uv1 was atlased for
+    int spp = 64;                 // paths per texel
+    int max_bounces = 16;         // surface hits per path after the texel (1 = what a 1-bounce VCT bake holds)
+    int roulette_from = 3;        // Russian roulette after this many bounces
+    std::uint64_t seed = 1;
+    int threads = 0;              // 0 = std::thread::hardware_concurrency()
+    // Called from the calling thread with ("trace", fraction done); may be empty.
+    std::function<void(const std::string&, float)> progress;
+};
+
+// What texel (x, y) stands for: its surface point, as the GPU TSG finds it
+// (shaders/tsg.frag): the texel centre on the triangle (kind 1), else the
+// triangle's nearest point to the centre (kind 2, an edge texel).
+struct ReferenceTexel {
+    int x = 0, y = 0;
+    int kind = 0;                 // 1 = centre on the triangle, 2 = edge texel
+    int mesh = 0;
+    std::uint32_t triangle = 0;
+    glm::vec3 position{0.0f};
+    glm::vec3 normal{0.0f, 0.0f, 1.0f};   // interpolated shading normal, unit
+};
+
+struct ReferenceStats {
+    int lightmap = 0, spp = 0, max_bounces = 0, threads = 0;
+    std::uint64_t seed = 0;
+    std::size_t surface_texels = 0;   // texels the TSG would mark valid (centre + edge)
+    std::size_t buried_texels = 0;    // of those, left out: most first hits were back faces
+    std::size_t valid_texels = 0;     // surface - buried: where the reference holds a value
+    std::size_t paths = 0;
+    std::size_t rays = 0;             // extension + shadow rays
+    std::size_t non_finite_samples = 0;   // dropped (should stay 0)
+    double seconds = 0.0;             // tracing wall time (BVH build included)
+    // Noise: per valid texel, the standard error of its mean luminance.
+    double mean_std_error = 0.0;      // mean over valid texels, luminance units
+    // Mean over valid texels of std_error / max(luminance, 1 % of the mean
+    // luminance): the floor keeps dark texels from dominating.
+    double mean_relative_std_error = 0.0;
+    double mean_luminance = 0.0;
+};
+
+struct ReferenceResult {
+    // RGB = indirect irradiance / pi; A = standard error of the RGB's
+    // luminance for valid texels (>= 0), -1 where the texel holds no value
+    // (no surface, or buried). Rows in TEXCOORD_1 order like the VCT lightmap.
+    FloatImage lightmap;
+    std::vector<std::uint8_t> valid;  // width * height, 1 where the reference holds a value
+    ReferenceStats stats;
+};
+
+// The texel sample points of the scene's uv1 atlas at this resolution: every
+// texel a triangle's area touches (conservative, like the TSG), claimed by
+// the triangle containing its centre, else the nearest triangle. Triangles of
+// zero world or uv1 area are skipped. Throws std::runtime_error when a mesh
+// lacks uv1 or resolution is outside [1, 16384].
+std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution);
+
+// Traces the reference lightmap. The scene must be atlased (Mesh::uv1);
+// throws std::runtime_error on bad options, a scene without uv1, or an
+// Embree error.
+ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& options);
+
+// The validity mask a reference EXR carries in A (A >= 0 where valid).
+std::vector<std::uint8_t> reference_mask(const FloatImage& reference);
+
+}  // namespace lc

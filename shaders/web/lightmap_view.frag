@@ -1,0 +1,20 @@
+// Shows the decoded lightmap frame as it arrived (L toggles): RGB half with
+// the tone curve inverted and display-encoded, A half as grey.
+precision highp float;
+
+#include "common/color.glsl"
+#include "common/lightmap_stream.glsl"
+
+in vec2 v_uv;
+uniform sampler2D u_lightmap_frame;
+uniform float u_lightmap_size;
+uniform vec2 u_tone;
+uniform float u_exposure_ev;
+out vec4 o_color;
+
+void main() {
+    vec2 uv = vec2(fract(v_uv.x * 2.0), v_uv.y);
+    vec4 lm = lc_sample_stream(u_lightmap_frame, uv, u_lightmap_size, u_tone.x, u_tone.y);
+    vec3 c = v_uv.x < 0.5 ? lm.rgb : vec3(lm.a);
+    o_color = vec4(lc_display(c, u_exposure_ev), 1.0);
+}

@@ -1,0 +1,372 @@
+// The path-traced reference (gi/reference_tracer) and the lightmap error
+// metric (gi/lightmap_error). Each test prints what it measures.
+#include "engine/atlas.h"
+#include "engine/mesh_builder.h"
+#include "engine/scene_loader.h"
+#include "gi/lightmap_error.h"
+#include "gi/reference_tracer.h"
+#include "tests/gi_fixture.h"
+
+#include <catch2/catch.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <cmath>
+#include <iostream>
+
+using namespace lc;
+
+namespace {
+
+Scene atlased(Scene s, int resolution) {
+    AtlasOptions o;
+    o.resolution = resolution;
+    atlas_scene(s, o);
+    return s;
+}
+
+ReferenceOptions reference_options(int lightmap, int spp, int bounces = 16) {
+    ReferenceOptions o;
+    o.lightmap = lightmap;
+    o.spp = spp;
+    o.max_bounces = bounces;
+    o.seed = 7;
+    return o;
+}
+
+// Mean reference RGB over valid texels whose surface point satisfies `where`.
+template <class Predicate>
+glm::dvec3 mean_where(const Scene& scene, const ReferenceResult& r, Predicate where) {
+    glm::dvec3 sum(0.0);
+    std::size_t n = 0;
+    for (const ReferenceTexel& t : reference_texels(scene, r.lightmap.width)) {
+        if (!r.valid[std::size_t(t.y) * r.lightmap.width + t.x] || !where(t.position)) continue;
+        const float* p = r.lightmap.at(t.x, t.y);
+        sum += glm::dvec3(p[0], p[1], p[2]);
+        ++n;
+    }
+    return n ? sum / double(n) : sum;
+}
+
+double luminance(const float* p) { return lightmap_luminance(p); }
+
+}  // namespace
+
+TEST_CASE("reference: furnace box, uniform emission and albedo, gives Le / (1 - albedo)", "[reference-gt]") {
+    // Every wall emits Le and reflects rho: the radiance is Le / (1 - rho)
+    // everywhere, so every texel's incoming radiance, i.e. its irradiance / pi,
+    // is that too. The texel's own emission is outgoing, not counted.
+    const float rho = 0.5f;
+    const glm::vec3 le(0.2f, 0.3f, 0.4f);
+    Scene scene;
+    Material m;
+    m.base_color = glm::vec4(glm::vec3(rho), 1.0f);
+    m.emissive = le;
+    scene.materials = {m};
+    Mesh box = MeshBuilder("room", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
+    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
+    for (glm::vec3& n : box.normals) n = -n;   // seen from inside
+    scene.meshes.push_back(box);
+    scene = atlased(scene, 32);
+    const ReferenceResult r = trace_reference(scene, reference_options(32, 128, 200));
+    const glm::dvec3 expected = glm::dvec3(le) / (1.0 - rho);
+    const double expected_y = 0.2126 * expected.r + 0.7152 * expected.g + 0.0722 * expected.b;
+
+    REQUIRE(r.stats.valid_texels > 200);
+    CHECK(r.stats.buried_texels == 0);
+    glm::dvec3 sum(0.0);
+    double se2 = 0.0;
+    std::size_t within3 = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const float* p = r.lightmap.at(x, y);
+            if (!r.valid[std::size_t(y) * 32 + x]) {
+                CHECK(p[3] == -1.0f);
+                continue;
+            }
+            sum += glm::dvec3(p[0], p[1], p[2]);
+            se2 += double(p[3]) * p[3];
+            within3 += std::abs(luminance(p) - expected_y) <= 3.0 * p[3];
+        }
+    const double n = double(r.stats.valid_texels);
+    const glm::dvec3 mean = sum / n;
+    const double se_mean = std::sqrt(se2) / n;
+    std::cout << "furnace: expected " << expected.r << " " << expected.g << " " << expected.b << ", mean " << mean.r << " "
+              << mean.g << " " << mean.b << ", standard error of the mean " << se_mean << ", texels within 3 SE "
+              << within3 / n << ", mean relative SE " << r.stats.mean_relative_std_error << "\n";
+    // The noise is real (path lengths vary under Russian roulette) ...
+    CHECK(r.stats.mean_std_error > 0.0);
+    // ... and the estimate is unbiased: the mean within 4 of its standard errors,
+    const double mean_y = 0.2126 * mean.r + 0.7152 * mean.g + 0.0722 * mean.b;
+    CHECK(std::abs(mean_y - expected_y) < 4.0 * se_mean);
+    for (int c = 0; c < 3; ++c) CHECK(mean[c] == Approx(expected[c]).epsilon(0.02));
+    // and each texel's own error bar is honest (95 % inside 3 SE at least).
+    CHECK(within3 / n > 0.95);
+}
+
+TEST_CASE("reference: sunlit floor seen from a small patch above it (next-event estimation, units)", "[reference-gt]") {
+    // A black 0.2 m patch 1 m above a 100 m grey floor lit straight down by a
+    // sun of E0 lux: the floor's radiance is rho E0 / pi, so the patch's
+    // irradiance / pi is that times the floor's form factor, less the
+    // patch's own shadow straight below it. uv1 by hand: the patch gets the
+    // texels.
+    const float rho = 0.6f, e0 = 3.0f, a = 50.0f, s = 0.1f, h = 1.0f;
+    Scene scene;
+    Material grey;
+    grey.base_color = glm::vec4(rho, rho, rho, 1.0f);
+    Material black;
+    black.base_color = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    scene.materials = {grey, black};
+    Mesh floor = MeshBuilder("floor", 0).quad({-a, 0, a}, {a, 0, a}, {a, 0, -a}, {-a, 0, -a}).build();
+    floor.uv1 = {{0.92f, 0.92f}, {0.98f, 0.92f}, {0.92f, 0.98f}, {0.98f, 0.98f}};
+    Mesh patch = MeshBuilder("patch", 1).quad({-s, h, -s}, {s, h, -s}, {s, h, s}, {-s, h, s}).build();   // faces down
+    patch.uv1 = {{0.05f, 0.05f}, {0.85f, 0.05f}, {0.05f, 0.85f}, {0.85f, 0.85f}};
+    scene.meshes = {floor, patch};
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = {0.0f, -1.0f, 0.0f};
+    sun.intensity = e0;
+    scene.lights = {sun};
+    const ReferenceResult r = trace_reference(scene, reference_options(32, 256, 1));
+
+    // Form factor from a point to a parallel rectangle centred below it, half sides x, y at distance h.
+    auto form_factor = [](double x, double y, double d) {
+        const double A = x / d, B = y / d;
+        return 2.0 / M_PI * (A / std::sqrt(1 + A * A) * std::atan(B / std::sqrt(1 + A * A)) +
+                             B / std::sqrt(1 + B * B) * std::atan(A / std::sqrt(1 + B * B)));
+    };
+    const double expected = rho * e0 / M_PI * (form_factor(a, a, h) - form_factor(s, s, h));
+    double sum = 0.0, se2 = 0.0, n = 0.0;
+    for (const ReferenceTexel& t : reference_texels(scene, 32)) {
+        if (t.mesh != 1 || !r.valid[std::size_t(t.y) * 32 + t.x]) continue;
+        const float* p = r.lightmap.at(t.x, t.y);
+        sum += luminance(p);
+        se2 += double(p[3]) * p[3];
+        n += 1.0;
+    }
+    REQUIRE(n > 100);
+    const double mean = sum / n, se = std::sqrt(se2) / n;
+    std::cout << "sunlit floor seen from above: expected " << expected << ", reference " << mean << " +- " << se << "\n";
+    // Off-centre texels see the shadow a little off-axis: 1 % for that.
+    CHECK(std::abs(mean - expected) < 4.0 * se + 0.01 * expected);
+}
+
+TEST_CASE("reference: noise falls as 1/sqrt(spp); same seed, same result", "[reference-gt]") {
+    const Scene scene = atlased(load_scene("builtin:cornell"), 32);
+    const ReferenceResult a = trace_reference(scene, reference_options(32, 16));
+    const ReferenceResult b = trace_reference(scene, reference_options(32, 64));
+    const double ratio = a.stats.mean_std_error / b.stats.mean_std_error;
+    const double ratio_rel = a.stats.mean_relative_std_error / b.stats.mean_relative_std_error;
+    std::cout << "cornell 32^2: mean SE at 16 spp " << a.stats.mean_std_error << ", at 64 spp " << b.stats.mean_std_error
+              << " (ratio " << ratio << ", relative SE " << a.stats.mean_relative_std_error << " -> "
+              << b.stats.mean_relative_std_error << ", ratio " << ratio_rel << "; 1/sqrt(spp) predicts 2); "
+              << a.stats.seconds << " s and " << b.stats.seconds << " s\n";
+    CHECK(ratio > 1.6);
+    CHECK(ratio < 2.5);
+    CHECK(ratio_rel > 1.6);
+    CHECK(ratio_rel < 2.5);
+    CHECK(a.stats.non_finite_samples == 0);
+
+    ReferenceOptions one_thread = reference_options(32, 16);
+    one_thread.threads = 1;
+    const ReferenceResult again = trace_reference(scene, one_thread);
+    CHECK(again.lightmap.rgba == a.lightmap.rgba);   // independent of the thread count
+    ReferenceOptions other_seed = reference_options(32, 16);
+    other_seed.seed = 8;
+    CHECK(trace_reference(scene, other_seed).lightmap.rgba != a.lightmap.rgba);
+}
+
+TEST_CASE("reference: Cornell colour bleeding, texels match the TSG, agreement with the VCT bake", "[reference-gt]") {
+    const int size = 64;
+    const Scene scene = atlased(load_scene("builtin:cornell"), size);
+    const ReferenceResult full = trace_reference(scene, reference_options(size, 64));
+    const ReferenceResult one = trace_reference(scene, reference_options(size, 64, 1));
+    std::cout << "cornell 64^2 reference: " << full.stats.valid_texels << " valid (" << full.stats.buried_texels
+              << " buried), 64 spp, " << full.stats.seconds << " s, mean relative SE "
+              << full.stats.mean_relative_std_error << "; 1 bounce " << one.stats.seconds << " s, mean relative SE "
+              << one.stats.mean_relative_std_error << "\n";
+    CHECK(full.stats.non_finite_samples == 0);
+
+    // The red wall reflects red onto the floor next to it.
+    const glm::dvec3 near_red = mean_where(scene, full, [](glm::vec3 p) { return p.y < 0.01f && p.x < -0.75f && p.z > 0.2f; });
+    const glm::dvec3 near_green = mean_where(scene, full, [](glm::vec3 p) { return p.y < 0.01f && p.x > 0.75f && p.z > 0.2f; });
+    const double red_ratio = near_red.r / near_red.g, green_ratio = near_green.r / near_green.g;
+    std::cout << "reference floor near red wall r/g " << red_ratio << ", near green wall r/g " << green_ratio << "\n";
+    CHECK(red_ratio > 1.2 * green_ratio);
+    // More bounces only add light.
+    const glm::dvec3 all_full = mean_where(scene, full, [](glm::vec3) { return true; });
+    const glm::dvec3 all_one = mean_where(scene, one, [](glm::vec3) { return true; });
+    CHECK(all_full.g > all_one.g);
+
+    // The VCT bake of the same atlas (bake_scene atlases it the same way).
+    BakeOptions o;
+    o.lightmap = size;
+    o.voxels = 64;
+    o.camera_position = glm::vec3(0.0f, 1.0f, 3.9f);
+    auto vct1 = test::bake_scene(load_scene("builtin:cornell"), o);
+    o.bounces = 3;
+    auto vct3 = test::bake_scene(load_scene("builtin:cornell"), o);
+    REQUIRE(vct1->scene.meshes.size() == scene.meshes.size());
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) REQUIRE(vct1->scene.meshes[m].uv1 == scene.meshes[m].uv1);
+
+    // Which texels have a surface: the CPU copy of the TSG against the TSG.
+    std::size_t gpu_valid = 0, both = 0;
+    std::vector<std::uint8_t> surface(std::size_t(size) * size, 0);
+    for (const ReferenceTexel& t : reference_texels(scene, size)) surface[std::size_t(t.y) * size + t.x] = 1;
+    for (std::size_t i = 0; i < surface.size(); ++i) {
+        const bool gpu = vct1->positions.rgba[4 * i + 3] > 0.0f;
+        gpu_valid += gpu;
+        both += gpu && surface[i];
+    }
+    std::cout << "surface texels: TSG " << gpu_valid << ", reference " << full.stats.surface_texels << ", both " << both << "\n";
+    CHECK(both >= 0.98 * gpu_valid);
+    CHECK(both >= 0.98 * full.stats.surface_texels);
+
+    const LightmapError e1 = lightmap_error(vct1->lightmap, one.lightmap, one.valid);
+    const LightmapError e3 = lightmap_error(vct3->lightmap, full.lightmap, full.valid);
+    const LightmapError e1_full = lightmap_error(vct1->lightmap, full.lightmap, full.valid);
+    for (auto [name, e] : {std::pair{"VCT 1 bounce vs reference 1 bounce", e1}, std::pair{"VCT 3 bounces vs reference", e3},
+                           std::pair{"VCT 1 bounce vs reference", e1_full}})
+        std::cout << name << ": " << e.compared << " texels, RMSE " << e.rmse << " (relative " << e.relative_rmse
+                  << "), mean relative error " << e.mean_relative << ", max " << e.max_abs << ", bias " << e.bias
+                  << ", mean reference " << e.mean_reference << ", mean VCT " << e.mean_test << "\n";
+    // Where they differ: per surface, 1 bounce each.
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        glm::dvec3 ref(0.0), vct(0.0);
+        std::size_t count = 0;
+        for (const ReferenceTexel& t : reference_texels(scene, size)) {
+            if (t.mesh != int(m) || !one.valid[std::size_t(t.y) * size + t.x]) continue;
+            ref += glm::dvec3(glm::make_vec3(one.lightmap.at(t.x, t.y)));
+            vct += glm::dvec3(glm::make_vec3(vct1->lightmap.at(t.x, t.y)));
+            ++count;
+        }
+        if (!count) continue;
+        ref /= double(count);
+        vct /= double(count);
+        std::cout << "  " << scene.meshes[m].name << ": reference " << ref.r << " " << ref.g << " " << ref.b << ", VCT "
+                  << vct.r << " " << vct.g << " " << vct.b << "\n";
+    }
+    CHECK(e1.non_finite == 0);
+    CHECK(e1.compared == one.stats.valid_texels);
+    // Loose bounds, a little above what was measured here (1 bounce: relative
+    // RMSE 0.97, mean relative error 1.0, bias -21 %; 3 bounces against the
+    // full reference: relative RMSE 0.79): the cone tracer lights the floor
+    // with its own voxels and loses most of the light reaching the ceiling
+    // (docs/reference.md). A lightmap from another scene or layout, or in
+    // other units, fails these.
+    CHECK(e1.relative_rmse < 1.2);
+    CHECK(e1.mean_relative < 1.2);
+    CHECK(std::abs(e1.bias) < 0.35 * e1.mean_reference);
+    CHECK(e3.relative_rmse < 1.0);
+}
+
+TEST_CASE("reference: degenerate input gives finite output", "[reference-gt]") {
+    Scene scene;
+    Material white;
+    white.base_color = glm::vec4(0.8f);
+    Material lamp;
+    lamp.emissive = glm::vec3(2.0f);
+    scene.materials = {white, lamp};
+    // A floor with uv1 by hand, plus three bad triangles: zero world area (collinear),
+    // zero uv1 area (a texel-less chart), and normals that cancel.
+    Mesh floor = MeshBuilder("floor", 0).quad({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1}).build();
+    floor.uv1 = {{0.1f, 0.1f}, {0.5f, 0.1f}, {0.1f, 0.5f}, {0.5f, 0.5f}};
+    auto add_triangle = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec2 ua, glm::vec2 ub, glm::vec2 uc, glm::vec3 na,
+                            glm::vec3 nb, glm::vec3 nc) {
+        const auto base = static_cast<std::uint32_t>(floor.positions.size());
+        floor.positions.insert(floor.positions.end(), {a, b, c});
+        floor.normals.insert(floor.normals.end(), {na, nb, nc});
+        floor.uv0.insert(floor.uv0.end(), {ua, ub, uc});
+        floor.uv1.insert(floor.uv1.end(), {ua, ub, uc});
+        floor.indices.insert(floor.indices.end(), {base, base + 1, base + 2});
+    };
+    const glm::vec3 up(0, 1, 0);
+    add_triangle({0, 0.5f, 0}, {0.5f, 0.5f, 0}, {1, 0.5f, 0}, {0.6f, 0.6f}, {0.7f, 0.6f}, {0.6f, 0.7f}, up, up, up);
+    add_triangle({0, 0.3f, 0}, {0.2f, 0.3f, 0}, {0, 0.3f, 0.2f}, {0.8f, 0.8f}, {0.8f, 0.8f}, {0.8f, 0.8f}, up, up, up);
+    add_triangle({0, 0.2f, 0}, {0.2f, 0.2f, 0}, {0, 0.2f, 0.2f}, {0.6f, 0.8f}, {0.7f, 0.8f}, {0.6f, 0.9f}, up, -up, glm::vec3(0));
+    scene.meshes.push_back(floor);
+    Mesh panel = MeshBuilder("lamp", 1).quad({-0.3f, 1, -0.3f}, {0.3f, 1, -0.3f}, {0.3f, 1, 0.3f}, {-0.3f, 1, 0.3f}).build();
+    panel.uv1 = {{0.6f, 0.1f}, {0.9f, 0.1f}, {0.6f, 0.4f}, {0.9f, 0.4f}};
+    scene.meshes.push_back(panel);
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f));
+    sun.intensity = 3.0f;
+    scene.lights = {sun};
+
+    const ReferenceResult r = trace_reference(scene, reference_options(32, 8));
+    std::size_t bad = test::non_finite_values(r.lightmap);
+    std::cout << "degenerate by hand: " << r.stats.valid_texels << " valid texels, " << bad << " non-finite values\n";
+    CHECK(bad == 0);
+    CHECK(r.stats.non_finite_samples == 0);
+    CHECK(r.stats.valid_texels > 50);
+    // The floor sees the lamp and the sunlit... nothing: the panel's light.
+    CHECK(mean_where(scene, r, [](glm::vec3 p) { return p.y == 0.0f; }).g > 0.0);
+
+    // The same scene through the atlas generator (it gives degenerate
+    // triangles charts of their own), and with a light inside nothing at all.
+    Scene a = scene;
+    for (Mesh& m : a.meshes) m.uv1.clear();
+    a = atlased(a, 32);
+    Light point;
+    point.position = {0, 0.5f, 0};
+    point.intensity = 1e9f;
+    point.range = 0.5f;
+    a.lights.push_back(point);
+    const ReferenceResult ra = trace_reference(a, reference_options(32, 8));
+    bad = test::non_finite_values(ra.lightmap);
+    std::cout << "degenerate atlased: " << ra.stats.valid_texels << " valid texels, " << bad << " non-finite values\n";
+    CHECK(bad == 0);
+    CHECK(ra.stats.valid_texels > 50);
+
+    // Clear errors for bad input.
+    Scene no_uv = scene;
+    no_uv.meshes[0].uv1.clear();
+    CHECK_THROWS_WITH(trace_reference(no_uv, reference_options(32, 8)), Catch::Contains("no lightmap uv1"));
+    CHECK_THROWS_WITH(trace_reference(scene, reference_options(32, 0)), Catch::Contains("spp must be at least 1"));
+    CHECK_THROWS_WITH(trace_reference(scene, reference_options(32, 4, 0)), Catch::Contains("max bounces"));
+}
+
+TEST_CASE("lightmap_error: exact numbers on hand-made images", "[reference-gt]") {
+    // Grey values, so the luminance is the value (the weights sum to 1).
+    auto image = [](std::vector<float> grey) {
+        FloatImage img;
+        img.width = 2;
+        img.height = 2;
+        for (float g : grey) img.rgba.insert(img.rgba.end(), {g, g, g, 0.0f});
+        return img;
+    };
+    const FloatImage ref = image({1.0f, 2.0f, 0.0f, 4.0f});
+    const FloatImage vct = image({1.5f, 1.0f, 0.001f, 100.0f});
+    const std::vector<std::uint8_t> mask = {1, 1, 1, 0};
+    const LightmapError e = lightmap_error(vct, ref, mask);
+    CHECK(e.compared == 3);
+    CHECK(e.non_finite == 0);
+    CHECK(e.mean_reference == Approx(1.0));
+    CHECK(e.floor == Approx(0.01));
+    CHECK(e.rmse == Approx(std::sqrt((0.25 + 1.0 + 1e-6) / 3.0)).epsilon(1e-5));
+    // |d| / max(ref, 0.01): 0.5 / 1, 1 / 2, 0.001 / 0.01.
+    CHECK(e.mean_relative == Approx((0.5 + 0.5 + 0.1) / 3.0).epsilon(1e-4));
+    CHECK(e.max_abs == Approx(1.0));
+    CHECK(e.bias == Approx((0.5 - 1.0 + 0.001) / 3.0).epsilon(1e-4));
+    CHECK(e.relative_rmse == Approx(e.rmse));
+
+    // Identical images: zero error; a NaN is skipped and counted.
+    const LightmapError same = lightmap_error(ref, ref, {1, 1, 1, 1});
+    CHECK(same.rmse == 0.0);
+    CHECK(same.mean_relative == 0.0);
+    FloatImage with_nan = vct;
+    with_nan.rgba[0] = std::nanf("");
+    const LightmapError n = lightmap_error(with_nan, ref, mask);
+    CHECK(n.non_finite == 1);
+    CHECK(n.compared == 2);
+
+    // The mask a reference EXR carries in A.
+    FloatImage r2 = ref;
+    r2.rgba[3] = -1.0f;
+    CHECK(reference_mask(r2) == std::vector<std::uint8_t>{0, 1, 1, 1});
+
+    FloatImage small = ref;
+    small.width = 1;
+    CHECK_THROWS_WITH(lightmap_error(small, ref, mask), Catch::Contains("sizes differ"));
+    CHECK_THROWS_WITH(lightmap_error(vct, ref, {1, 1}), Catch::Contains("mask has 2 entries for 4 texels"));
+}
