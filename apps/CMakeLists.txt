@@ -21,3 +21,4 @@ add_executable(lightcast
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
 target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
+add_subdirectory(studio)

@@ -88,3 +88,23 @@ if(XVFB_RUN)
   cli_test(render.glfw-xvfb ok "wrote .*glfw.png"
            ${XVFB_RUN} -a -s "-screen 0 640x480x24" ${LC} render --gl glfw --size 64x48 --out ${CLI_OUT}/glfw.png)
 endif()
+
+# lightcast-studio (apps/studio, docs/studio.md): help, a clear error for a bad
+# scene, the headless export, and the window itself under Xvfb: a few frames,
+# a screenshot of the whole window, and --check (the PNG as written is not
+# blank, the 3D view has content, and ImGui drew every panel that frame).
+if(TARGET lightcast-studio)
+  set(STUDIO $<TARGET_FILE:lightcast-studio>)
+  cli_test(studio.help ok "--scene.*--lightmap.*--serve.*--screenshot.*--export" ${STUDIO} --help)
+  cli_test(studio.error.missing-scene fail "lightcast-studio: .*nope.gltf: no such file"
+           ${STUDIO} --scene ${CLI_OUT}/nope.gltf)
+  cli_test(studio.error.screenshot-needs-frames fail "--screenshot and --check need --frames N"
+           ${STUDIO} --screenshot ${CLI_OUT}/x.png)
+  cli_test(studio.export ok "exported .*lightmap.exr, lightmap.png, scene.gltf \\(64x64, [0-9]+ valid texels, 0 NaN texels"
+           ${STUDIO} --lightmap 64 --voxels 32 --export ${CLI_OUT}/studio-export)
+  if(XVFB_RUN)
+    cli_test(studio.xvfb ok "panels drawn: Scene, Session, Lightmap, Markmap, TSG, Voxels, Timing, View.*check passed"
+             ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${STUDIO} --lightmap 64 --voxels 32 --size 1280x720
+             --frames 10 --screenshot ${CLI_OUT}/studio.png --check)
+  endif()
+endif()
