@@ -5,6 +5,8 @@ add_library(lc_cli STATIC
   common/session.cpp
   common/svg_plot.cpp
   common/render_server.cpp
+  common/experiments.cpp
+  common/page_runner.cpp
 )
 target_link_libraries(lc_cli PUBLIC lc_gi lc_streaming)
 
@@ -17,8 +19,14 @@ add_executable(lightcast
   lightcast/cmd_bench.cpp
   lightcast/cmd_bench_stream.cpp
   lightcast/cmd_bench_error.cpp
+  lightcast/cmd_bench_sweep.cpp
+  lightcast/cmd_bench_views.cpp
+  lightcast/cmd_bench_all.cpp
   lightcast/cmd_serve.cpp
+  lightcast/cmd_compare.cpp
+  lightcast/cmd_bench_web.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
-target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
+target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web"
+                                            LIGHTCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_subdirectory(studio)

@@ -108,3 +108,23 @@ if(TARGET lightcast-studio)
              --frames 10 --screenshot ${CLI_OUT}/studio.png --check)
   endif()
 endif()
+
+# The web page in a real browser (headless Debian chromium via playwright-core,
+# installed by scripts/deps into tests/web/node_modules) against a real server,
+# and the native-vs-web comparison on the built-in scene.
+find_program(NODE node)
+if(NOT NODE)
+  set(NODE node)   # the tests then fail with a clear "not found": run ./scripts/deps
+endif()
+add_test(NAME browser.page COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/page_test.mjs ${LC})
+set_tests_properties(browser.page PROPERTIES TIMEOUT 300 ENVIRONMENT "EGL_PLATFORM=surfaceless")
+cli_test(compare.cornell ok "native vs web: SSIM 0.9[7-9]"
+         ${LC} compare --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare)
+cli_test(compare.help ok "--out.*--size" ${LC} compare --help)
+# Experiment benchmarks (apps/lightcast/cmd_bench_{sweep,views,all}.cpp): help, a bad list, and the
+# whole suite at tiny sizes on builtin:cornell (a few seconds here).
+cli_test(bench.sweep.help ok "--voxels LIST.*--crf LIST.*--reference" ${LC} bench sweep --help)
+cli_test(bench.views.help ok "--views N" ${LC} bench views --help)
+cli_test(error.bad-sweep-list fail "--cones x: expected an integer" ${LC} bench sweep --cones 4,x --out ${CLI_OUT}/x)
+cli_test(bench.all-quick ok "views\\.json.*pareto front.*camera only.*server time per frame.*4 of 4 benchmarks succeeded"
+         ${LC} bench all --quick --out ${CLI_OUT}/bench-all)

@@ -5,6 +5,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <iostream>
+
+#include <random>
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavutil/frame.h>
@@ -130,6 +134,40 @@ TEST_CASE("tone curve round-trips and clamps", "[codec]") {
     }
     CHECK_THROWS_AS((ToneCurve{0.0f, 64.0f}.validate()), std::runtime_error);
     CHECK_THROWS_AS((ToneCurve{1.0f, -1.0f}.validate()), std::runtime_error);
+}
+
+TEST_CASE("a fitted tone curve keeps dim lightmaps precise", "[codec]") {
+    // A lightmap like builtin:cornell's: indirect light around 0.03 with a
+    // few bright texels, and empty (zero) texels between charts.
+    FloatImage lm;
+    lm.width = lm.height = 64;
+    lm.rgba.assign(64 * 64 * 4, 0.0f);
+    std::mt19937 rng(5);
+    std::lognormal_distribution<float> value(std::log(0.03f), 0.8f);
+    for (std::size_t i = 0; i < lm.rgba.size(); ++i)
+        if ((i / 4) % 7 != 0) lm.rgba[i] = std::min(value(rng), 2.0f);
+    const ToneCurve fitted = fit_tone_curve(lm);
+    INFO("fitted " << fitted.json());
+    CHECK(fitted.exposure > 100.0f);
+    CHECK(fitted.white >= 2.0f);   // headroom above the brightest values
+    // Worst relative 8-bit round trip error between a tenth of the median and the brightest value.
+    auto worst = [&](const ToneCurve& c) {
+        double w = 0.0;
+        for (float l = 0.003f; l <= 2.0f; l *= 1.05f) {
+            const float back = c.decode(std::round(c.encode(l) * 255.0f) / 255.0f);
+            w = std::max(w, std::abs(back - l) / double(l));
+        }
+        return w;
+    };
+    const double fitted_error = worst(fitted), default_error = worst(ToneCurve{});
+    std::cout << "8-bit round trip, worst relative error over [0.003, 2]: fitted curve " << fitted_error
+              << ", default curve " << default_error << "\n";
+    CHECK(fitted_error < 0.05);
+    CHECK(default_error > 0.5);   // the default spends almost no codes down there
+    // Nothing to fit: the defaults.
+    FloatImage dark = lm;
+    std::fill(dark.rgba.begin(), dark.rgba.end(), 0.0f);
+    CHECK(fit_tone_curve(dark).exposure == ToneCurve{}.exposure);
 }
 
 TEST_CASE("pack and unpack are within 8-bit quantization", "[codec]") {

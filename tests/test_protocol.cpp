@@ -165,10 +165,53 @@ TEST_CASE("protocol: server messages survive to_json and parse", "[protocol]") {
     CHECK(server_ok<Ping>(to_json(Ping{1, 0.5})) == Ping{1, 0.5});
     CHECK(server_ok<Pong>(to_json(Pong{1, 0.5, 7.0})) == Pong{1, 0.5, 7.0});
 
+    LightsMsg lights;
+    LightState spot;
+    spot.kind = LightKind::Spot;
+    spot.name = "lamp";
+    spot.position = {0.0, 1.98, 0.0};
+    spot.direction = {0.0, -1.0, 0.0};
+    spot.color = {1.0, 0.85, 0.6};
+    spot.intensity = 12.0;
+    spot.inner_cone_deg = 20.0;
+    spot.outer_cone_deg = 40.0;
+    LightState sun;
+    sun.kind = LightKind::Directional;
+    sun.direction = {0.6, -0.8, 0.0};
+    lights.lights = {spot, sun};
+    CHECK(server_ok<LightsMsg>(to_json(lights)) == lights);
+    CHECK(server_ok<LightsMsg>(to_json(LightsMsg{})).lights.empty());
+
     const ServerMessage m = s;
     auto r = parse_server_message(to_json(m));
     REQUIRE(std::holds_alternative<ServerMessage>(r));
     CHECK(std::get<ServerMessage>(r) == m);
+}
+
+TEST_CASE("protocol: a bad lights message is a named error", "[protocol]") {
+    auto error_of = [](const std::string& text) {
+        auto r = parse_server_message(text);
+        REQUIRE(std::holds_alternative<ParseError>(r));
+        return std::get<ParseError>(r).message;
+    };
+    CHECK(error_of(R"({"type":"lights"})") == "lights.lights: missing");
+    CHECK(error_of(R"({"type":"lights","lights":{}})") == "lights.lights: expected an array");
+    CHECK(error_of(R"({"type":"lights","lights":[7]})") == "lights.lights[0]: expected an object");
+    CHECK(error_of(R"({"type":"lights","lights":[{"kind":"laser"}]})") == "lights.lights[0].kind: expected directional, point or spot");
+    CHECK(error_of(R"({"type":"lights","lights":[{"kind":"spot","direction":[0,0,0]}]})") ==
+          "lights.lights[0].direction: expected a non-zero vector");
+    CHECK(error_of(R"({"type":"lights","lights":[{"kind":"spot","inner_cone_deg":50}]})") ==
+          "lights.lights[0].inner_cone_deg: must not exceed outer_cone_deg");
+    json many = {{"type", "lights"}, {"lights", json::array()}};
+    for (int i = 0; i < 257; ++i) many["lights"].push_back({{"kind", "point"}});
+    CHECK(error_of(many.dump()) == "lights.lights: more than 256 lights");
+    // Missing fields take the defaults of an added light.
+    auto r = parse_server_message(R"({"type":"lights","lights":[{"kind":"point","position":[1,2,3]}]})");
+    REQUIRE(std::holds_alternative<ServerMessage>(r));
+    const auto& l = std::get<LightsMsg>(std::get<ServerMessage>(r)).lights.at(0);
+    CHECK(l.intensity == 1.0);
+    CHECK(l.color == glm::dvec3(1.0));
+    CHECK(l.position == glm::dvec3(1, 2, 3));
 }
 
 TEST_CASE("protocol: parsing normalises and ignores unknown fields", "[protocol]") {

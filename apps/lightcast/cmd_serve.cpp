@@ -33,6 +33,9 @@ int run_serve(int argc, char** argv) {
         .option("--fps", "F", "server frames per second", "30")
         .option("--bitrate", "KBPS", "target bitrate in kbit/s (default: constant quality --crf)")
         .option("--crf", "Q", "x264 constant quality (lower is better)", "18")
+        .flag("--shared-stream", "one broadcast stream whose specular part follows the newest camera\n"
+                "(default: each client gets its own stream with the specular part of its own view)")
+        .option("--tone", "EXPOSURE,WHITE", "fixed log1p tone curve (default: fitted to the first lightmap)")
         .option("--token", "T", "secret that light edits must carry (default: edits refused)")
         .option("--fill-rows", "N", "fill budget: lightmap rows swept for stale texels per frame", "64")
         .option("--max-clients", "N", "more WebSocket clients are refused (close 1013)", "64")
@@ -53,6 +56,15 @@ int run_serve(int argc, char** argv) {
     if (auto b = args.get("--bitrate")) o.codec.bitrate_kbps = parse_int("--bitrate", *b, 10, 1000000);
     o.codec.crf = parse_float("--crf", args.require("--crf"));
     o.token = args.get_or("--token", "");
+    o.per_client_specular = !args.has("--shared-stream");
+    if (auto tone = args.get("--tone")) {
+        const auto comma = tone->find(',');
+        if (comma == std::string::npos) throw UsageError("--tone " + *tone + ": expected EXPOSURE,WHITE");
+        o.curve.exposure = parse_float("--tone", tone->substr(0, comma));
+        o.curve.white = parse_float("--tone", tone->substr(comma + 1));
+        if (!(o.curve.exposure > 0.0f && o.curve.white > 0.0f)) throw UsageError("--tone: both numbers must be > 0");
+        o.fit_curve = false;
+    }
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     o.network.bind = args.require("--bind");
     o.network.port = parse_int("--port", args.require("--port"), 0, 65535);

@@ -13,6 +13,7 @@ int run_bake(int argc, char** argv);
 int run_session_command(int argc, char** argv);
 int run_bench(int argc, char** argv);
 int run_serve(int argc, char** argv);
+int run_compare(int argc, char** argv);
 
 // Flags shared by `session` and `bench vrlm`.
 void add_session_options(ArgParser& args);

@@ -23,6 +23,7 @@ constexpr const char* kHelp =
     "  render   render a scene (direct light + optional GI) to PNG or EXR (native reference client)\n"
     "  atlas    build the lightmap atlas (TEXCOORD_1) and write the scene as glTF\n"
     "  bake     compute the whole lightmap (voxel cone tracing in texture space) to EXR\n"
+    "  compare  the native frame and the web page's frame side by side (SSIM, difference image)\n"
     "  session  run a scripted session frame by frame (VRLM or the Cloud Baking baseline)\n"
     "  bench    benchmarks: 'bench vrlm' (VRLM vs Cloud Baking, paper figures 10 and 11),\n"
     "           'bench stream' (lightmap stream vs pixel streaming, server time with many clients)\n"
@@ -36,7 +37,8 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {{"serve", lc::run_serve}, {"render", lc::run_render}, {"atlas", lc::run_atlas}, {"bake", lc::run_bake},
-                               {"session", lc::run_session_command}, {"bench", lc::run_bench}};
+                               {"session", lc::run_session_command}, {"bench", lc::run_bench},
+                               {"compare", lc::run_compare}};
 
 }  // namespace
 

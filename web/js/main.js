@@ -4,7 +4,7 @@
 //
 // URL parameters (all optional): eye=x,y,z & target=x,y,z & fov=degrees (the
 // camera; default the scene's first camera), size=WxH (fixed canvas size),
-// hud=0, gi=0, exposure=EV, view=lightmap (the decoded frame; L toggles). window.lightcast is the page's API for tests and
+// hud=0, gi=0, exposure=EV, output=combined|direct|indirect, view=lightmap (the decoded frame; L toggles). window.lightcast is the page's API for tests and
 // tools (status, sample, setCamera, benchmark, editLight, capture).
 import { loadGltf } from './gltf.js';
 import { Renderer } from './renderer.js';
@@ -68,6 +68,7 @@ async function main() {
   await renderer.init();
   renderer.gi = params.get('gi') !== '0';
   renderer.exposure = Number(params.get('exposure') || 0);
+  renderer.output = { combined: 0, direct: 1, indirect: 2 }[params.get('output') || 'combined'] ?? 0;
 
   let scene = null, sceneUrl = null, camera = null, controls = null, loading = null, server = null, lightmapSize = 0;
   const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
@@ -129,7 +130,7 @@ async function main() {
     if (bench) bench.tick(now);
     if (showLightmap) renderer.drawLightmap(canvas.width, canvas.height);
     else if (camera) renderer.draw(camera, canvas.width, canvas.height);
-    const ageMs = stream.lastFrameAt ? now - stream.lastFrameAt : null;
+    const ageMs = stream.lastFrameAt ? Math.max(performance.now() - stream.lastFrameAt, 0) : null;
     if (now - hudAt > 250) {
       hudAt = now;
       hud.update({ fps, width: canvas.width, height: canvas.height, mode: controls?.mode ?? '—', state: stream.state,
@@ -163,7 +164,7 @@ async function main() {
     status: () => ({ state: stream.state, decoded: stream.decoded, dropped: stream.dropped, received: stream.received,
                      reconnects: stream.reconnects, lightmapSize, sceneLoaded: !!scene, errors: [...errors],
                      lastFrameAgeMs: stream.lastFrameAt ? performance.now() - stream.lastFrameAt : null, fps,
-                     lights: renderer.lights.length }),
+                     lights: renderer.lights.length, server }),
     // Mean RGB (0..255) of a canvas region given in [0,1] fractions, from the top left.
     sample(x0, y0, x1, y1) {
       if (camera) renderer.draw(camera, canvas.width, canvas.height);
@@ -182,32 +183,35 @@ async function main() {
       if (controls) { controls.camera = camera; controls.setMode(controls.mode); }
       sendCamera(true);
     },
+    setGi: (on) => { renderer.gi = !!on; },
+    lightIntensities: () => renderer.lights.map((l) => l.intensity),
     editLight: (token, index, props) => stream.send(lightChangeMessage(token, index, props)),
     capture() {
       if (camera) renderer.draw(camera, canvas.width, canvas.height);
       return canvas.toDataURL('image/png');
     },
     // Frame time with lightmap sampling on and off, alternating every
-    // `switchEvery` seconds over `seconds`, in one run (software rendering:
-    // only the ratio means something).
-    benchmark({ seconds = 10, switchEvery = 0.5 } = {}) {
+    // `switchFrames` frames for `seconds`, in one run (software rendering:
+    // only the ratio means something). A frame's time is the interval from
+    // its animation callback to the next one.
+    benchmark({ seconds = 10, switchFrames = 4 } = {}) {
       return new Promise((resolve) => {
         const start = performance.now(), times = { on: [], off: [] };
-        let prev = null;
+        let prev = null, frame = 0;
         const wasGi = renderer.gi;
         bench = {
           tick(now) {
-            const phase = Math.floor((now - start) / (switchEvery * 1000)) % 2 === 0 ? 'on' : 'off';
-            if (prev && prev.phase === phase) times[phase].push(now - prev.now);
-            prev = { now, phase };
+            if (prev) times[prev.phase].push(now - prev.now);
+            const phase = Math.floor(frame++ / switchFrames) % 2 === 0 ? 'on' : 'off';
             renderer.gi = phase === 'on';
+            prev = { now, phase };
             if (now - start >= seconds * 1000) {
               bench = null;
               renderer.gi = wasGi;
               const mean = (a) => a.reduce((s, x) => s + x, 0) / Math.max(a.length, 1);
               const on = mean(times.on), off = mean(times.off);
               resolve({ frames_on: times.on.length, frames_off: times.off.length, gi_on_ms: on, gi_off_ms: off, ratio: on / off,
-                        fps_on: 1000 / on, fps_off: 1000 / off, width: canvas.width, height: canvas.height });
+                        fps_on: 1000 / on, fps_off: 1000 / off, width: canvas.width, height: canvas.height, switch_frames: switchFrames });
             }
           },
         };

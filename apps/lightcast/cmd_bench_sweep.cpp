@@ -1,0 +1,387 @@
+// lightcast bench sweep: speed against error. One-at-a-time sweeps of the GI
+// settings around the defaults (voxels, diffuse cones, bounces, lightmap
+// resolution, encoder CRF), each point timed (full update and a camera-move
+// frame) and measured against the path-traced reference lightmap and a
+// rendered view lit by that reference. Writes sweep.csv, sweep.json and
+// pareto.svg.
+#include "apps/common/cli_args.h"
+#include "apps/common/experiments.h"
+#include "apps/common/gi_setup.h"
+#include "apps/common/scene_setup.h"
+#include "apps/lightcast/commands.h"
+#include "engine/direct_renderer.h"
+#include "engine/gpu_scene.h"
+#include "engine/log.h"
+#include "gi/dead_reckoning.h"
+#include "gi/gi_sources.h"
+#include "gi/lightmap_error.h"
+#include "gi/reference_tracer.h"
+#include "gi/update_scheduler.h"
+#include "gi/vrlm_marker.h"
+#include "streaming/lightmap_codec.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <set>
+
+namespace lc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+struct Setting {
+    std::string group;   // "default", "voxels", "cones", "bounces", "lightmap", "crf"
+    int lightmap = 512, voxels = 128, cones = 6, bounces = 1;
+    int crf = -1;        // >= 0: an encoder point (error of the quantised default lightmap)
+    std::string label() const {
+        if (group == "crf") return cat("crf ", crf);
+        if (group == "voxels") return cat(voxels, "^3");
+        if (group == "cones") return cat(cones, " cones");
+        if (group == "bounces") return cat(bounces, " bounce", bounces > 1 ? "s" : "");
+        if (group == "lightmap") return cat(lightmap, "^2");
+        return cat("default (", lightmap, "^2 ", voxels, "^3 ", cones, " cones ", bounces, " b.)");
+    }
+};
+
+struct Row {
+    Setting s;
+    double full_cpu = 0, full_gpu = 0, full_wall = 0, frame_cpu = 0, frame_gpu = 0;
+    nlohmann::json stages = nlohmann::json::object();
+    LightmapError err;
+    LightmapError codec_vs_vct;   // crf points: the quantised lightmap against the unquantised one
+    double ssim_indirect = 0, ssim_combined = 0;
+    double key_bytes = 0, p_bytes = 0, encode_ms = 0;
+    std::size_t valid_texels = 0;
+};
+
+double sum_ms(const std::map<std::string, StageTime>& stages, bool gpu) {
+    double t = 0;
+    for (const auto& [name, s] : stages) t += gpu ? s.gpu_ms : s.cpu_ms;
+    return t;
+}
+
+// The lightmap as the client gets it without H.264 loss: tone curve, 8 bits,
+// BT.709 4:2:0 and back.
+FloatImage quantised(const FloatImage& lm, const ToneCurve& curve) {
+    const ByteImage frame = pack_lightmap(lm, curve);
+    const Yuv420 yuv = rgb_to_yuv420(frame);
+    const ByteImage back = yuv420_to_rgb(yuv.y.data(), yuv.width, yuv.u.data(), yuv.width / 2, yuv.v.data(),
+                                         yuv.width / 2, yuv.width, yuv.height);
+    return unpack_lightmap(back, curve);
+}
+
+nlohmann::json error_json(const LightmapError& e) {
+    return {{"compared_texels", e.compared}, {"rmse", e.rmse}, {"relative_rmse", e.relative_rmse},
+            {"mean_relative_error", e.mean_relative}, {"max_abs_error", e.max_abs}, {"bias", e.bias},
+            {"mean_reference", e.mean_reference}, {"mean_vct", e.mean_test}, {"non_finite_texels", e.non_finite}};
+}
+
+}  // namespace
+
+int run_bench_sweep(int argc, char** argv) {
+    ArgParser args("lightcast bench sweep [options] --out DIR",
+                   "Speed against error: one-at-a-time sweeps around the default settings (voxels, diffuse\n"
+                   "cones, bounces, lightmap resolution, encoder CRF). The path-traced reference lightmap\n"
+                   "('bake --reference') is computed once per lightmap resolution (or read with --reference\n"
+                   "for the default one). Each point: full-update time (bake stages, CPU and GPU ms), the mean\n"
+                   "time of --frames camera-move frames (UpdateScheduler + run_frame), error against the\n"
+                   "reference (RMSE, relative RMSE, mean relative error over the reference's valid texels) and\n"
+                   "SSIM of a rendered view (indirect AOV and combined, diffuse part only: A = 0 in both) lit\n"
+                   "by the point's lightmap against the same view lit by the reference. CRF points: bytes per\n"
+                   "key / P frame of the default lightmap and the error of the tone-curve + 8-bit + 4:2:0\n"
+                   "quantised lightmap WITHOUT the H.264 loss (the CLI has no H.264 decoder).\n"
+                   "Writes sweep.csv, sweep.json and pareto.svg (relative RMSE against full-update GPU time).");
+    add_scene_options(args);
+    add_gl_option(args);
+    add_camera_options(args);
+    args.option("--lightmap", "N", "default lightmap resolution", "512")
+        .option("--default-voxels", "V", "default voxel resolution", "128")
+        .option("--default-cones", "C", "default diffuse cone count", "6")
+        .option("--default-bounces", "B", "default bounce count", "1")
+        .option("--voxels", "LIST", "voxel resolutions swept ('' or 'none' to skip)", "64,128,256")
+        .option("--cones", "LIST", "diffuse cone counts swept", "4,6,9,16")
+        .option("--bounces", "LIST", "bounce counts swept", "1,2,3")
+        .option("--lightmaps", "LIST", "lightmap resolutions swept", "256,512,1024")
+        .option("--crf", "LIST", "encoder CRF values", "12,18,24,30")
+        .option("--reference", "REF.exr", "reference at the default --lightmap ('bake --reference'); else traced")
+        .option("--spp", "N", "reference paths per texel when traced here", "64")
+        .option("--max-bounces", "B", "reference bounces (16 = converged)", "16")
+        .option("--frames", "N", "camera-move frames timed per point", "3")
+        .option("--size", "WxH", "size of the rendered view for SSIM", "480x270")
+        .option("--out", "DIR", "output folder", "bench-sweep");
+    if (!args.parse(argc, argv, 2)) {
+        std::fputs(args.help().c_str(), stdout);
+        return 0;
+    }
+    auto list = [&](const char* flag, int lo, int hi) {
+        const std::string v = args.require(flag);
+        return (v == "none" || v == "-") ? std::vector<int>{} : parse_int_list(flag, v, lo, hi);
+    };
+    Setting def;
+    def.group = "default";
+    def.lightmap = parse_int("--lightmap", args.require("--lightmap"), 16, 8192);
+    def.voxels = parse_int("--default-voxels", args.require("--default-voxels"), 8, 512);
+    def.cones = parse_int("--default-cones", args.require("--default-cones"), 1, 32);
+    def.bounces = parse_int("--default-bounces", args.require("--default-bounces"), 1, 16);
+    std::vector<Setting> settings{def};
+    for (int v : list("--voxels", 8, 512)) {
+        if (v & (v - 1)) throw UsageError("--voxels: each value must be a power of two");
+        if (v != def.voxels) { Setting s = def; s.group = "voxels"; s.voxels = v; settings.push_back(s); }
+    }
+    for (int c : list("--cones", 1, 32))
+        if (c != def.cones) { Setting s = def; s.group = "cones"; s.cones = c; settings.push_back(s); }
+    for (int b : list("--bounces", 1, 16))
+        if (b != def.bounces) { Setting s = def; s.group = "bounces"; s.bounces = b; settings.push_back(s); }
+    for (int n : list("--lightmaps", 16, 8192)) {
+        if (n % 2) throw UsageError("--lightmaps: each value must be even");
+        if (n != def.lightmap) { Setting s = def; s.group = "lightmap"; s.lightmap = n; settings.push_back(s); }
+    }
+    for (int q : list("--crf", 0, 51)) { Setting s = def; s.group = "crf"; s.crf = q; settings.push_back(s); }
+    const int frames = parse_int("--frames", args.require("--frames"), 1, 1000);
+    const auto [width, height] = parse_size("--size", args.require("--size"));
+    ReferenceOptions ref_options;
+    ref_options.spp = parse_int("--spp", args.require("--spp"), 1, 1 << 20);
+    ref_options.max_bounces = parse_int("--max-bounces", args.require("--max-bounces"), 1, 1000);
+    const std::filesystem::path out = args.require("--out");
+    std::filesystem::create_directories(out);
+
+    const Scene base = load_scene_from_args(args);
+    const Camera camera = camera_from_args(args, base);
+    auto context = create_context_from_args(args, width, height);
+    const float aspect = float(width) / height;
+    const float radius = base.bounds().radius();
+    const glm::vec3 right = glm::normalize(glm::cross(camera.forward, camera.up));
+    auto moving_pose = [&](int f) {
+        return pose_looking_at(f / 30.0, camera.position + right * (0.01f * radius * f),
+                               camera.position + camera.forward * radius + right * (0.03f * radius * f), camera.yfov,
+                               aspect);
+    };
+
+    std::set<int> resolutions;
+    for (const Setting& s : settings) resolutions.insert(s.lightmap);
+    // The default resolution first, so its CRF points follow its default point.
+    std::vector<int> order{def.lightmap};
+    for (int n : resolutions) if (n != def.lightmap) order.push_back(n);
+
+    std::vector<Row> rows;
+    nlohmann::json references = nlohmann::json::object();
+    const auto t_all = Clock::now();
+    for (int n : order) {
+        Scene scene = base;
+        atlas_for_lightmap(scene, n);
+        // The reference of this resolution.
+        FloatImage ref;
+        nlohmann::json ref_info;
+        if (auto path = args.get("--reference"); path && n == def.lightmap) {
+            ref = read_exr(*path);
+            if (ref.width != n || ref.height != n)
+                throw UsageError(cat(*path, " is ", ref.width, "x", ref.height, " but --lightmap is ", n));
+            ref_info = {{"file", *path}};
+        } else {
+            ReferenceOptions ro = ref_options;
+            ro.lightmap = n;
+            log_info("bench sweep: reference ", n, "x", n, ", ", ro.spp, " spp, up to ", ro.max_bounces, " bounces");
+            const ReferenceResult r = trace_reference(scene, ro);
+            ref = r.lightmap;
+            ref_info = {{"spp", r.stats.spp}, {"max_bounces", r.stats.max_bounces}, {"seconds", r.stats.seconds},
+                        {"valid_texels", r.stats.valid_texels}, {"buried_texels", r.stats.buried_texels},
+                        {"mean_luminance", r.stats.mean_luminance},
+                        {"mean_relative_std_error", r.stats.mean_relative_std_error},
+                        {"mean_std_error", r.stats.mean_std_error}};
+            write_image(out / cat("reference_", n, ".exr"), ref);
+        }
+        references[std::to_string(n)] = ref_info;
+        const std::vector<std::uint8_t> mask = reference_mask(ref);
+
+        GpuScene gpu(scene);
+        DirectRenderer renderer(gpu, {1024});
+        const LightmapGi ref_gi(renderable_reference(ref));
+        renderer.set_gi(&ref_gi);
+        renderer.set_output(RenderOutput::Indirect);
+        const FloatImage ref_indirect = renderer.render(camera, width, height);
+        renderer.set_output(RenderOutput::Combined);
+        const FloatImage ref_combined = renderer.render(camera, width, height);
+        if (n == def.lightmap) write_image(out / "view_reference_indirect.png", ref_indirect, 2.0f);
+
+        FloatImage default_lm;
+        FloatImage moved_lm;
+        for (const Setting& s : settings) {
+            if (s.lightmap != n || s.crf >= 0) continue;
+            Row row;
+            row.s = s;
+            log_info("bench sweep: ", s.label());
+            BakeOptions bo;
+            bo.lightmap = n;
+            bo.voxels = s.voxels;
+            bo.cones.diffuse_cones = s.cones;
+            bo.bounces = s.bounces;
+            bo.camera_position = camera.position;
+            auto baker = std::make_unique<LightmapBaker>(gpu, renderer.lights(), bo);
+            const auto t0 = Clock::now();
+            const BakeStats stats = baker->bake();
+            row.full_wall = ms_since(t0);
+            row.full_cpu = sum_ms(stats.stages, false);
+            row.full_gpu = sum_ms(stats.stages, true);
+            row.valid_texels = stats.valid_texels;
+            for (const auto& [name, t] : stats.stages) row.stages[name] = {{"cpu_ms", t.cpu_ms}, {"gpu_ms", t.gpu_ms}};
+            const FloatImage lm = baker->read_lightmap();
+            row.err = lightmap_error(lm, ref, mask);
+            {
+                const LightmapGi gi(without_specular(lm));
+                renderer.set_gi(&gi);
+                renderer.set_output(RenderOutput::Indirect);
+                const FloatImage ind = renderer.render(camera, width, height);
+                renderer.set_output(RenderOutput::Combined);
+                const FloatImage comb = renderer.render(camera, width, height);
+                renderer.set_gi(nullptr);
+                row.ssim_indirect = ssim_luminance(ind, ref_indirect);
+                row.ssim_combined = ssim_luminance(comb, ref_combined);
+                if (s.group == "default") write_image(out / "view_default_indirect.png", ind, 2.0f);
+            }
+            // Camera-move frames through the scheduler, as a session runs them.
+            UpdateScheduler scheduler({n, 64});
+            scheduler.plan({true, false, false});   // the scene load: bake() did it
+            DeadReckoning reckoning;
+            reckoning.add(moving_pose(0));
+            for (int f = 1; f <= frames; ++f) {
+                const CameraPose pose = moving_pose(f);
+                reckoning.add(pose);
+                const auto predicted = reckoning.predict();
+                const FramePlan plan = scheduler.plan({false, true, false});
+                const FrameStats fs = baker->run_frame(plan, {pose, predicted[0], predicted[1]});
+                row.frame_cpu += sum_ms(fs.stages, false) / frames;
+                row.frame_gpu += sum_ms(fs.stages, true) / frames;
+            }
+            if (s.group == "default") {
+                default_lm = lm;
+                moved_lm = baker->read_lightmap();
+            }
+            std::printf("%-44s full %8.0f ms GPU (%8.0f CPU), frame %7.1f ms GPU, rel. RMSE %.3f, bias %+.4f, "
+                        "SSIM indirect %.4f\n",
+                        s.label().c_str(), row.full_gpu, row.full_cpu, row.frame_gpu, row.err.relative_rmse,
+                        row.err.bias, row.ssim_indirect);
+            std::fflush(stdout);
+            rows.push_back(row);
+            baker.reset();
+            if (s.group == "default") {
+                // The encoder points: the default lightmap through the stream's codec.
+                const Row d = rows.back();   // a copy: rows grows below
+                const ToneCurve curve = fit_tone_curve(default_lm);
+                const FloatImage q = quantised(default_lm, curve);
+                const LightmapError qerr = lightmap_error(q, ref, mask);
+                const LightmapError qvct = lightmap_error(q, default_lm, mask);
+                for (const Setting& c : settings) {
+                    if (c.crf < 0) continue;
+                    Row r = d;
+                    r.s = c;
+                    CodecOptions co;
+                    co.crf = static_cast<float>(c.crf);
+                    LightmapEncoder encoder(n, co, curve);
+                    const auto te = Clock::now();
+                    r.key_bytes = encoder.encode(default_lm, true).size();
+                    r.p_bytes = encoder.encode(moved_lm, false).size();
+                    r.encode_ms = ms_since(te) / 2.0;
+                    r.err = qerr;
+                    r.codec_vs_vct = qvct;
+                    r.full_wall += r.encode_ms;
+                    r.full_cpu += r.encode_ms;
+                    r.frame_cpu += r.encode_ms;
+                    std::printf("%-44s key frame %8.0f B, P frame (camera move) %8.0f B, encode %.1f ms, "
+                                "quantisation rel. RMSE vs VCT %.4f (no H.264 loss)\n",
+                                c.label().c_str(), r.key_bytes, r.p_bytes, r.encode_ms, qvct.relative_rmse);
+                    rows.push_back(r);
+                }
+            }
+        }
+    }
+
+    // Outputs.
+    std::vector<double> xs, ys;
+    for (const Row& r : rows) {
+        xs.push_back(r.s.crf >= 0 ? 1e300 : r.full_gpu);   // the front is over GI settings
+        ys.push_back(r.err.relative_rmse);
+    }
+    const std::vector<std::size_t> front = pareto_front(xs, ys);
+    std::ofstream csv(out / "sweep.csv");
+    csv << "group,label,lightmap,voxels,cones,bounces,crf,valid_texels,full_update_cpu_ms,full_update_gpu_ms,"
+           "full_update_wall_ms,frame_cpu_ms,frame_gpu_ms,rmse,relative_rmse,mean_relative_error,bias,mean_reference,"
+           "mean_vct,ssim_indirect,ssim_combined,key_frame_bytes,p_frame_bytes,encode_ms,pareto\n";
+    nlohmann::json points = nlohmann::json::array();
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        const bool on_front = std::find(front.begin(), front.end(), i) != front.end();
+        csv << r.s.group << ",\"" << r.s.label() << "\"," << r.s.lightmap << "," << r.s.voxels << "," << r.s.cones << ","
+            << r.s.bounces << "," << r.s.crf << "," << r.valid_texels << "," << r.full_cpu << "," << r.full_gpu << ","
+            << r.full_wall << "," << r.frame_cpu << "," << r.frame_gpu << "," << r.err.rmse << "," << r.err.relative_rmse
+            << "," << r.err.mean_relative << "," << r.err.bias << "," << r.err.mean_reference << "," << r.err.mean_test
+            << "," << r.ssim_indirect << "," << r.ssim_combined << "," << r.key_bytes << "," << r.p_bytes << ","
+            << r.encode_ms << "," << (on_front ? 1 : 0) << "\n";
+        nlohmann::json p = {{"group", r.s.group}, {"label", r.s.label()}, {"lightmap", r.s.lightmap},
+                            {"voxels", r.s.voxels}, {"cones", r.s.cones}, {"bounces", r.s.bounces},
+                            {"valid_texels", r.valid_texels},
+                            {"full_update", {{"cpu_ms", r.full_cpu}, {"gpu_ms", r.full_gpu}, {"wall_ms", r.full_wall},
+                                             {"stages", r.stages}}},
+                            {"camera_frame", {{"cpu_ms", r.frame_cpu}, {"gpu_ms", r.frame_gpu}}},
+                            {"error", error_json(r.err)},
+                            {"ssim_indirect", r.ssim_indirect}, {"ssim_combined", r.ssim_combined},
+                            {"pareto", on_front}};
+        if (r.s.crf >= 0) {
+            p["crf"] = r.s.crf;
+            p["key_frame_bytes"] = r.key_bytes;
+            p["p_frame_bytes"] = r.p_bytes;
+            p["encode_ms"] = r.encode_ms;
+            p["quantisation_error_vs_vct"] = error_json(r.codec_vs_vct);
+            p["note"] = "error: tone curve + 8-bit + 4:2:0 without H.264 loss (no decoder in the CLI); the same for every crf";
+        }
+        points.push_back(p);
+    }
+    nlohmann::json j;
+    j["scene"] = base.source;
+    j["gl"] = context->describe();
+    j["view"] = {{"camera", camera.name}, {"position", {camera.position.x, camera.position.y, camera.position.z}},
+                 {"forward", {camera.forward.x, camera.forward.y, camera.forward.z}}, {"size", {width, height}}};
+    j["defaults"] = {{"lightmap", def.lightmap}, {"voxels", def.voxels}, {"cones", def.cones}, {"bounces", def.bounces}};
+    j["references"] = references;
+    j["camera_frames_per_point"] = frames;
+    j["points"] = points;
+    nlohmann::json fr = nlohmann::json::array();
+    for (std::size_t i : front) fr.push_back(rows[i].s.label());
+    j["pareto_front"] = fr;
+    j["pareto_axes"] = {{"x", "full_update.gpu_ms"}, {"y", "error.relative_rmse"}};
+    j["notes"] = {
+        "error: luminance of RGB over the reference's valid texels; the reference of each lightmap resolution is its own",
+        "ssim: the view rendered with the point's lightmap vs with the reference lightmap (dilated, A = 0); both diffuse only",
+        "camera_frame: mean of the camera-move frames (CameraOnly: marking + specular of visible texels); bounces and cones do not enter it",
+        "on llvmpipe the GPU is the CPU: gpu_ms is wall time per stage"};
+    j["seconds"] = ms_since(t_all) / 1000.0;
+    std::ofstream(out / "sweep.json") << j.dump(2) << '\n';
+
+    ScatterPlot plot;
+    plot.title = "Speed against error: " + base.source;
+    plot.x_label = "full-update GPU time, ms (log)";
+    plot.y_label = "relative RMSE against the path-traced reference";
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        if (r.s.crf >= 0) continue;   // same time and error as the default, listed in the CSV
+        plot.points.push_back({r.s.group == "default" ? "default" : r.s.group,
+                               r.s.group == "default" ? "default" : r.s.label(), r.full_gpu, r.err.relative_rmse,
+                               r.s.group == "default"});
+    }
+    std::vector<double> px, py;
+    for (const auto& p : plot.points) { px.push_back(p.x); py.push_back(p.y); }
+    plot.front = pareto_front(px, py);
+    write_scatter_plot(plot, out / "pareto.svg");
+    std::printf("pareto front:");
+    for (std::size_t i : front) std::printf(" [%s]", rows[i].s.label().c_str());
+    std::printf("\nwrote %s/sweep.csv, sweep.json, pareto.svg (%zu points, %.0f s)\n", out.c_str(), rows.size(),
+                j["seconds"].get<double>());
+    return 0;
+}
+
+}  // namespace lc
