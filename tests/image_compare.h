@@ -1,6 +1,7 @@
 // Image comparison for visual regression tests.
 #pragma once
 
+#include "apps/common/experiments.h"
 #include "engine/image_io.h"
 
 #include <glm/glm.hpp>
@@ -56,36 +57,9 @@ inline std::vector<double> luminance_of(const FloatImage& img) {
 }
 
 // Mean SSIM (Wang et al. 2004) of two luminance images over 8x8 windows with
-// stride 4, dynamic range taken from the reference image.
+// stride 4, dynamic range taken from the reference image: the experiments' metric.
 inline double ssim(const std::vector<double>& a, const std::vector<double>& b, int width, int height) {
-    double range = 0.0;
-    for (double v : b) range = std::max(range, v);
-    if (range <= 0.0) range = 1.0;
-    const double c1 = (0.01 * range) * (0.01 * range), c2 = (0.03 * range) * (0.03 * range);
-    double sum = 0.0;
-    int windows = 0;
-    for (int y0 = 0; y0 + 8 <= height; y0 += 4)
-        for (int x0 = 0; x0 + 8 <= width; x0 += 4) {
-            double ma = 0, mb = 0;
-            for (int y = y0; y < y0 + 8; ++y)
-                for (int x = x0; x < x0 + 8; ++x) { ma += a[y * width + x]; mb += b[y * width + x]; }
-            ma /= 64.0;
-            mb /= 64.0;
-            double va = 0, vb = 0, cov = 0;
-            for (int y = y0; y < y0 + 8; ++y)
-                for (int x = x0; x < x0 + 8; ++x) {
-                    const double da = a[y * width + x] - ma, db = b[y * width + x] - mb;
-                    va += da * da;
-                    vb += db * db;
-                    cov += da * db;
-                }
-            va /= 63.0;
-            vb /= 63.0;
-            cov /= 63.0;
-            sum += ((2 * ma * mb + c1) * (2 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2));
-            ++windows;
-        }
-    return windows ? sum / windows : 1.0;
+    return lc::ssim_of_luminance(a, b, width, height);
 }
 
 }  // namespace lc::test

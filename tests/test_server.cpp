@@ -250,6 +250,42 @@ TEST_CASE("each client's stream carries the specular part of its own view", "[se
     CHECK(share_b > 0.9);
 }
 
+TEST_CASE("a light moved in process (the studio with --serve) reaches connected clients", "[server]") {
+    ServerFixture f;
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    test::Decoder decoder;
+    ByteImage before, after;
+    // Everything up to the quiet point: the key frame and the first fill.
+    while (auto frame = next_frame(c, f, nullptr, 600)) REQUIRE(decoder.decode(frame->second, before));
+    std::vector<Light> lights = f.server->lights();
+    REQUIRE_FALSE(lights.empty());
+    lights[0].intensity *= 4.0f;
+    lights[0].position.x += 0.4f;
+    f.server->set_lights(lights);   // what the studio's Scene panel does
+    const auto text = next_text_of_type(c, f, "lights");
+    REQUIRE(text);
+    auto parsed = proto::parse_server_message(*text);
+    REQUIRE(std::holds_alternative<proto::ServerMessage>(parsed));
+    const auto& list = std::get<proto::LightsMsg>(std::get<proto::ServerMessage>(parsed)).lights;
+    CHECK(list.at(0).intensity == Approx(lights[0].intensity));
+    CHECK(list.at(0).position.x == Approx(lights[0].position.x));
+    int frames = 0;
+    while (auto frame = next_frame(c, f, nullptr, 600)) {
+        REQUIRE(decoder.decode(frame->second, after));
+        ++frames;
+    }
+    REQUIRE(frames > 0);
+    double mean_before = 0.0, mean_after = 0.0;
+    for (std::size_t i = 0; i < before.rgba.size(); i += 4) {
+        mean_before += before.rgba[i + 1];
+        mean_after += after.rgba[i + 1];
+    }
+    std::cout << "client frames after the in-process light edit: " << frames << ", mean decoded G " << mean_before / (before.rgba.size() / 4)
+              << " -> " << mean_after / (after.rgba.size() / 4) << "\n";
+    CHECK(mean_after > mean_before * 1.1);   // four times the light: a brighter lightmap in the client's stream
+}
+
 TEST_CASE("garbage, truncated and huge messages leave the server serving others", "[server][bad-input]") {
     ServerFixture f;
     WsTestClient good(f.server->port(), f.pump());

@@ -1,4 +1,5 @@
 #include "apps/common/experiments.h"
+#include "apps/common/svg_plot.h"
 
 #include "apps/common/cli_args.h"
 
@@ -24,19 +25,7 @@ std::vector<int> parse_int_list(const std::string& flag, const std::string& valu
     return out;
 }
 
-double ssim_luminance(const FloatImage& test, const FloatImage& reference) {
-    if (test.width != reference.width || test.height != reference.height)
-        throw std::invalid_argument("ssim_luminance: images differ in size");
-    const int width = test.width, height = test.height;
-    auto lum = [](const FloatImage& img) {
-        std::vector<double> y(static_cast<std::size_t>(img.width) * img.height);
-        for (std::size_t i = 0; i < y.size(); ++i) {
-            const double v = 0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2];
-            y[i] = std::isfinite(v) ? v : 0.0;
-        }
-        return y;
-    };
-    const std::vector<double> a = lum(test), b = lum(reference);
+double ssim_of_luminance(const std::vector<double>& a, const std::vector<double>& b, int width, int height) {
     double range = 0.0;
     for (double v : b) range = std::max(range, v);
     if (range <= 0.0) range = 1.0;
@@ -68,6 +57,20 @@ double ssim_luminance(const FloatImage& test, const FloatImage& reference) {
             ++windows;
         }
     return windows ? sum / windows : 1.0;
+}
+
+double ssim_luminance(const FloatImage& test, const FloatImage& reference) {
+    if (test.width != reference.width || test.height != reference.height)
+        throw std::invalid_argument("ssim_luminance: images differ in size");
+    auto lum = [](const FloatImage& img) {
+        std::vector<double> y(static_cast<std::size_t>(img.width) * img.height);
+        for (std::size_t i = 0; i < y.size(); ++i) {
+            const double v = 0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2];
+            y[i] = std::isfinite(v) ? v : 0.0;
+        }
+        return y;
+    };
+    return ssim_of_luminance(lum(test), lum(reference), test.width, test.height);
 }
 
 std::vector<ExperimentView> experiment_views(const Scene& scene, const Camera& first, int count, float aspect) {
@@ -177,16 +180,7 @@ namespace {
 
 const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
 
-std::string escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        if (c == '<') out += "&lt;";
-        else if (c == '>') out += "&gt;";
-        else if (c == '&') out += "&amp;";
-        else out += c;
-    }
-    return out;
-}
+std::string escape(const std::string& s) { return svg_escape(s); }
 
 std::string marker(int shape, double x, double y, const char* color) {
     std::ostringstream o;

@@ -21,6 +21,8 @@ std::vector<int> parse_int_list(const std::string& flag, const std::string& valu
 // same size: 8x8 windows, stride 4, dynamic range from `reference` (the same
 // metric as tests/image_compare.h).
 double ssim_luminance(const FloatImage& test, const FloatImage& reference);
+// The same on luminance planes (row-major, width x height; range from `b`).
+double ssim_of_luminance(const std::vector<double>& a, const std::vector<double>& b, int width, int height);
 
 // The experiment views: view 0 is `first` (the scene's camera or --look-at);
 // the others look out from near the bounds' centre at evenly spaced azimuths,

@@ -9,12 +9,8 @@
 #include <stdexcept>
 
 namespace lc {
-namespace {
 
-const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
-                          "#bcbd22", "#17becf", "#393b79", "#637939"};
-
-std::string escape(const std::string& s) {
+std::string svg_escape(const std::string& s) {
     std::string out;
     for (char c : s) {
         if (c == '<') out += "&lt;";
@@ -24,6 +20,13 @@ std::string escape(const std::string& s) {
     }
     return out;
 }
+
+namespace {
+
+const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                          "#bcbd22", "#17becf", "#393b79", "#637939"};
+
+std::string escape(const std::string& s) { return svg_escape(s); }
 
 std::string number(double v) {
     std::ostringstream s;

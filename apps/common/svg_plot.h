@@ -8,6 +8,9 @@
 
 namespace lc {
 
+// Text escaped for SVG/XML content.
+std::string svg_escape(const std::string& s);
+
 struct Series {
     std::string name;
     std::vector<double> x, y;

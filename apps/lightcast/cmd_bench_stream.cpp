@@ -49,6 +49,7 @@ struct StreamRun {
 };
 
 StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderServerOptions o, int clients) {
+    const float view_spacing = std::max(scene.bounds().radius(), 1e-3f);
     const std::string token = "bench";
     o.token = token;
     RenderServer server(scene, o);
@@ -75,7 +76,13 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
         const double t = f / script.fps;
         while (next_event < script.events.size() && script.events[next_event].time <= t)
             cs.front()->send_text(light_message(script.events[next_event++], token));
-        cs.front()->send_text(camera_message(script.pose_at(t), 1.0 / script.fps));
+        // Every client has its own view (client i looks from a little to the
+        // side of client 0), so each one's specular part is its own work.
+        for (std::size_t i = 0; i < cs.size(); ++i) {
+            CameraPose pose = script.pose_at(t);
+            pose.position += glm::vec3(0.02f * float(i), 0.0f, 0.0f) * view_spacing;
+            cs[i]->send_text(camera_message(pose, 1.0 / script.fps));
+        }
         for (int i = 0; i < 5; ++i) pump();   // let the server read them
         const auto start = std::chrono::steady_clock::now();
         server.frame();
@@ -112,6 +119,8 @@ int run_bench_stream(int argc, char** argv) {
         .option("--crf", "Q", "x264 constant quality for both streams", "18")
         .option("--client-size", "WxH", "pixel-streaming frame size", "1920x1080")
         .option("--clients", "LIST", "client counts for the server-time runs", "1,8,32")
+        .option("--streams", "LIST", "per-client (each client's own specular part and encoder) and/or shared\n"
+                "(one broadcast stream)", "per-client,shared")
         .option("--out", "DIR", "output folder", "bench-stream");
     if (!args.parse(argc, argv, 2)) {
         std::fputs(args.help().c_str(), stdout);
@@ -152,19 +161,31 @@ int run_bench_stream(int argc, char** argv) {
     results["fps"] = script.fps;
     results["crf"] = o.codec.crf;
 
-    // Server time with 1, 8, 32 clients; the bitrate from the first run.
-    nlohmann::json per_clients = nlohmann::json::object();
-    double lightmap_kbps = 0.0;
-    for (int n : client_counts) {
-        log_info("bench stream: ", n, " client(s)");
-        const StreamRun run = run_clients(scene, script, o, n);
-        const double mean = std::accumulate(run.frame_ms.begin(), run.frame_ms.end(), 0.0) / run.frame_ms.size();
-        per_clients[std::to_string(n)] = {{"mean_frame_ms", mean}, {"p95_frame_ms", percentile(run.frame_ms, 0.95)},
-                                          {"frames_received_by_client_0", run.frames_received},
-                                          {"bytes_received_by_client_0", run.bytes}};
-        if (lightmap_kbps == 0.0) lightmap_kbps = run.bytes * 8.0 / 1000.0 / seconds;
+    // Server time with 1, 8, 32 clients, per stream mode; the bitrate from the first run.
+    std::vector<std::string> modes;
+    {
+        std::istringstream in(args.require("--streams"));
+        std::string item;
+        while (std::getline(in, item, ',')) {
+            if (item != "per-client" && item != "shared") throw UsageError("--streams " + item + ": expected per-client or shared");
+            modes.push_back(item);
+        }
     }
-    results["server_time_per_frame"] = per_clients;
+    nlohmann::json by_mode = nlohmann::json::object();
+    double lightmap_kbps = 0.0;
+    for (const std::string& mode : modes) {
+        o.per_client_specular = mode == "per-client";
+        for (int n : client_counts) {
+            log_info("bench stream: ", n, " client(s), ", mode, " streams");
+            const StreamRun run = run_clients(scene, script, o, n);
+            const double mean = std::accumulate(run.frame_ms.begin(), run.frame_ms.end(), 0.0) / run.frame_ms.size();
+            by_mode[mode][std::to_string(n)] = {{"mean_frame_ms", mean}, {"p95_frame_ms", percentile(run.frame_ms, 0.95)},
+                                                {"frames_received_by_client_0", run.frames_received},
+                                                {"bytes_received_by_client_0", run.bytes}};
+            if (lightmap_kbps == 0.0) lightmap_kbps = run.bytes * 8.0 / 1000.0 / seconds;
+        }
+    }
+    results["server_time_per_frame"] = by_mode;
 
     // Pixel streaming: every frame rendered (direct + lightmap GI) and encoded.
     log_info("bench stream: pixel streaming at ", cw, "x", ch);
@@ -204,10 +225,11 @@ int run_bench_stream(int argc, char** argv) {
     std::ofstream(out / "results.json") << results.dump(2) << '\n';
     std::printf("lightmap stream %.0f kbit/s, pixel stream (%dx%d) %.0f kbit/s, ratio %.3f\n", lightmap_kbps, cw, ch,
                 pixel_kbps, lightmap_kbps / std::max(pixel_kbps, 1e-9));
-    for (int n : client_counts)
-        std::printf("server time per frame with %d client(s): mean %.1f ms, p95 %.1f ms\n", n,
-                    per_clients[std::to_string(n)]["mean_frame_ms"].get<double>(),
-                    per_clients[std::to_string(n)]["p95_frame_ms"].get<double>());
+    for (const std::string& mode : modes)
+        for (int n : client_counts)
+            std::printf("server time per frame with %d client(s), %s streams: mean %.1f ms, p95 %.1f ms\n", n, mode.c_str(),
+                        by_mode[mode][std::to_string(n)]["mean_frame_ms"].get<double>(),
+                        by_mode[mode][std::to_string(n)]["p95_frame_ms"].get<double>());
     std::printf("wrote %s/results.json\n", out.c_str());
     return 0;
 }
