@@ -50,6 +50,20 @@ try {
   const after = await page.evaluate(() => window.lightcast.sample(0, 0, 1, 1));
   check(after[0] > before.mean[0] * 1.2, `a brighter light brightens the picture (mean red ${before.mean[0].toFixed(1)} -> ${after[0].toFixed(1)})`);
 
+  // Moving the camera (a mouse drag orbits): the page sends its pose, the
+  // server marks what became visible and frames with marked texels follow.
+  const beforeDrag = await page.evaluate(() => ({ decoded: window.lightcast.status().decoded, picture: window.lightcast.sample(0, 0, 1, 1) }));
+  const box = await page.locator('#view').boundingBox();
+  const [x0, y0] = [box.x + box.width * 0.9, box.y + box.height * 0.9];   // below the HUD
+  await page.mouse.move(x0, y0);
+  await page.mouse.down();
+  for (let i = 1; i <= 8; ++i) { await page.mouse.move(x0 - i * 12, y0 - i * 2); await new Promise((r) => setTimeout(r, 50)); }
+  await page.mouse.up();
+  await waitFor(page, (n) => window.lightcast.status().decoded > n, { what: 'frames after the camera moved', arg: beforeDrag.decoded });
+  const afterDrag = await page.evaluate(() => window.lightcast.sample(0, 0, 1, 1));
+  const moved = afterDrag.some((v, c) => Math.abs(v - beforeDrag.picture[c]) > 0.5);
+  check(moved, `dragging orbits the camera and new lightmap frames follow (${(await page.evaluate(() => window.lightcast.status().decoded)) - beforeDrag.decoded} more decoded)`);
+
   // Server restart: the page keeps drawing the last lightmap, reconnects, resyncs.
   const port = server.port, decodedBefore = (await page.evaluate(() => window.lightcast.status())).decoded;
   await server.stop();
