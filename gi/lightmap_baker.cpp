@@ -40,7 +40,7 @@ void LightmapBaker::prepare_geometry(StageTimer* timer) {
 
 void LightmapBaker::inject(StageTimer* timer) { injection_.run(voxelizer_, lights_, 0, timer); }
 
-void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, StageTimer* timer) {
+void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer) {
     tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kDiffuse, camera_position, options_.cones,
                 timer, "diffuse");
     // Bounces splat the whole lightmap into the voxels: only when every texel
@@ -51,8 +51,9 @@ void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texe
         tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kDiffuse, camera_position,
                     options_.cones, timer, "diffuse");
     }
-    tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kSpecular, camera_position, options_.cones,
-                timer, "specular");
+    if (specular)
+        tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kSpecular, camera_position, options_.cones,
+                    timer, "specular");
     dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, timer);
 }
 
@@ -69,7 +70,7 @@ BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float
     marker_.run(scene_, tsg_, all, {}, stale_.id(), &timer);
     tracer_.list_marked(marker_.markmap(), &timer);
     report("trace", 0.3f);
-    trace_listed(options_.camera_position, true, &timer);
+    trace_listed(options_.camera_position, true, true, &timer);
     report("done", 1.0f);
 
     BakeStats stats;
@@ -84,7 +85,7 @@ BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float
     return stats;
 }
 
-FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras) {
+FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras, bool shared_specular) {
     StageTimer timer;
     FrameStats stats;
     stats.strategy = plan.strategy;
@@ -110,7 +111,7 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
     stats.marked_specular = counts.specular;
     if (counts.texels > 0) {
         const glm::vec3 eye = cameras.empty() ? options_.camera_position : cameras.front().position;
-        trace_listed(eye, p.trace_all, &timer);
+        trace_listed(eye, p.trace_all, shared_specular, &timer);
     }
     stats.stages = timer.totals();
     return stats;

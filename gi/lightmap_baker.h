@@ -58,9 +58,10 @@ public:
     BakeStats bake(const std::function<void(const std::string&, float)>& progress = {});
 
     // One frame: `cameras` are the current pose and the predicted ones; the
-    // specular part is computed for cameras[0]. The TSG and voxels must exist
-    // (a Full plan, or bake(), makes them).
-    FrameStats run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras);
+    // specular part is computed for cameras[0] unless `shared_specular` is
+    // false (the server then traces it per client with trace_specular()).
+    // The TSG and voxels must exist (a Full plan, or bake(), makes them).
+    FrameStats run_frame(const FramePlan& plan, const std::vector<CameraPose>& cameras, bool shared_specular = true);
 
     // The specular part (A) of the texels the last run_frame() listed, for
     // another view: into `target` (RGBA16F, lightmap-sized; only A is written
@@ -85,7 +86,7 @@ public:
 
 private:
     void prepare_geometry(StageTimer* timer);
-    void trace_listed(const glm::vec3& camera_position, bool all_texels, StageTimer* timer);
+    void trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer);
 
     const GpuScene& scene_;
     const LightSet& lights_;

@@ -4,7 +4,10 @@
 #include "engine/camera.h"
 #include "engine/direct_renderer.h"
 #include "engine/mesh_builder.h"
+#include "engine/atlas.h"
 #include "engine/scene_loader.h"
+#include "gi/lightmap_error.h"
+#include "gi/reference_tracer.h"
 #include "gi/gi_sources.h"
 #include "tests/gi_fixture.h"
 #include "tests/image_compare.h"
@@ -208,6 +211,38 @@ TEST_CASE("two bakes give bit-identical lightmaps", "[gi][determinism]") {
     auto b = test::bake_scene(load_scene("builtin:cornell"), o);
     REQUIRE(a->lightmap.rgba.size() == b->lightmap.rgba.size());
     CHECK(std::memcmp(a->lightmap.rgba.data(), b->lightmap.rgba.data(), a->lightmap.rgba.size() * sizeof(float)) == 0);
+}
+
+// Oblique cones lift their samples clear of their own surface
+// (shaders/gi/cone_trace.glsl): before that, builtin:cornell at 64^2 had a
+// relative RMSE against the path-traced reference (64 spp) of 0.97 (1 vs 1
+// bounce) and 0.79 (3 vs 16 bounces), 0.76 and 0.71 after; the bounds sit
+// a little above the measured errors and below the old ones, so a return of
+// the self-seeing cones fails here.
+TEST_CASE("Cornell box: oblique cones do not see their own surface (error against the reference)", "[gi][accuracy]") {
+    const int size = 64;
+    Scene scene = load_scene("builtin:cornell");
+    AtlasOptions ao;
+    ao.resolution = size;
+    atlas_scene(scene, ao);
+    ReferenceOptions ro;
+    ro.lightmap = size;
+    ro.spp = 64;
+    ro.seed = 7;
+    const ReferenceResult full = trace_reference(scene, ro);
+    ro.max_bounces = 1;
+    const ReferenceResult one = trace_reference(scene, ro);
+    BakeOptions o = small_bake(size, 64);
+    auto vct1 = test::bake_scene(load_scene("builtin:cornell"), o);
+    o.bounces = 3;
+    auto vct3 = test::bake_scene(load_scene("builtin:cornell"), o);
+    const LightmapError e1 = lightmap_error(vct1->lightmap, one.lightmap, one.valid);
+    const LightmapError e3 = lightmap_error(vct3->lightmap, full.lightmap, full.valid);
+    std::cout << "accuracy: VCT 1 bounce vs reference 1 bounce relative RMSE " << e1.relative_rmse << ", bias " << e1.bias
+              << "; VCT 3 bounces vs reference relative RMSE " << e3.relative_rmse << ", bias " << e3.bias << "\n";
+    CHECK(e1.non_finite == 0);
+    CHECK(e1.relative_rmse < 0.85);
+    CHECK(e3.relative_rmse < 0.75);
 }
 
 TEST_CASE("diffuse cones tile the hemisphere with equal solid angle", "[gi]") {

@@ -243,7 +243,10 @@ void RenderServer::frame() {
     events.lights_changed = lights_changed_;
     camera_moved_ = lights_changed_ = false;
     const FramePlan plan = scheduler_.plan(events);
-    last_ = baker_->run_frame(plan, cameras);
+    // Per-client streams trace A per client; the shared lightmap's A is then
+    // only needed by a local viewer (the studio).
+    const bool shared_specular = !options_.per_client_specular || !local_.empty();
+    last_ = baker_->run_frame(plan, cameras, shared_specular);
     ++frames_computed_;
     if (last_.strategy != Strategy::Idle)
         log_debug("server frame: ", to_string(last_.strategy), ", ", last_.marked, " texels marked");

@@ -48,14 +48,34 @@ vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
 
 // Front-to-back accumulation along one cone. Returns premultiplied radiance
 // in rgb and accumulated occlusion in a.
-vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
+//
+// `surface_p`, `surface_n`: the surface the cone leaves (n = 0: none). A sample
+// at level L filters cells 2^L voxels wide, so an oblique cone's footprint
+// soon takes in the surface's own voxels (a floor's cones see the floor, lit
+// or dark, and stop there). Oblique cones (axis more than ~45 degrees off the
+// normal, dot(dir, n) <= LC_CLEARANCE_COS) lift each sample along the normal
+// until its filtered footprint (one cell plus one voxel of surface thickness)
+// stays above the surface's tangent plane. The cones near the normal are left
+// alone: their cone clears the plane by geometry, only the mip filter touches
+// it, and lifting them too lets their coarse samples, next to a thin wall,
+// average in the other side's voxels (the leak test rises from 0.019 to 0.027).
+const float LC_CLEARANCE_COS = 0.7;
+vec4 lc_trace_cone_from(vec3 origin, vec3 dir, float tan_half, float max_distance, vec3 surface_p, vec3 surface_n) {
     vec3 color = vec3(0.0);
     float occlusion = 0.0;
     float d = u_voxel_size;
+    bool clear_surface = dot(surface_n, surface_n) > 0.0 && dot(dir, surface_n) <= LC_CLEARANCE_COS;
     while (d < max_distance && occlusion < 0.995) {
         float diameter = max(u_voxel_size, 2.0 * tan_half * d);
         float lod = log2(diameter / u_voxel_size);
-        vec3 uvw = (origin + dir * d - u_grid_origin) / u_grid_size;
+        vec3 q = origin + dir * d;
+        if (clear_surface && lod > 0.0) {
+            float cell = u_voxel_size * exp2(ceil(min(lod, u_max_lod)));
+            float need = cell + u_voxel_size;
+            float h = dot(q - surface_p, surface_n);
+            if (h < need) q += surface_n * (need - h);
+        }
+        vec3 uvw = (q - u_grid_origin) / u_grid_size;
         if (any(lessThan(uvw, vec3(0.0))) || any(greaterThan(uvw, vec3(1.0)))) break;
         vec4 s = lc_sample_volume(uvw, min(lod, u_max_lod), dir);
         float step_len = diameter * u_step;
@@ -71,6 +91,10 @@ vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
     return vec4(color, occlusion);
 }
 
+vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
+    return lc_trace_cone_from(origin, dir, tan_half, max_distance, origin, vec3(0.0));
+}
+
 // Diffuse: irradiance / pi over the hemisphere from u_cone_count cones, each
 // weighted by its cosine, normalised so a uniform radiance L gives L.
 // `buried` is the smallest first-step opacity over the cones: near 1 when
@@ -84,7 +108,7 @@ vec3 lc_trace_diffuse(vec3 p, vec3 n, out float buried) {
     buried = 1.0;
     for (int i = 0; i < u_cone_count; ++i) {
         vec3 dir = frame * u_cones[i].xyz;
-        vec4 r = lc_trace_cone(origin, dir, u_cone_tan, max_distance);
+        vec4 r = lc_trace_cone_from(origin, dir, u_cone_tan, max_distance, p, n);
         float w = u_cones[i].w * max(u_cones[i].z, 0.0);
         sum += r.rgb * w;
         weight += w;
@@ -101,7 +125,7 @@ float lc_trace_specular(vec3 p, vec3 n, vec3 v, float roughness) {
     float alpha = roughness * roughness;
     float tan_half = clamp(alpha, 0.05, 1.0);
     vec3 origin = p + n * (u_voxel_size * u_normal_offset);
-    vec4 s = lc_trace_cone(origin, r, tan_half, u_grid_size * 1.7320508);
+    vec4 s = lc_trace_cone_from(origin, r, tan_half, u_grid_size * 1.7320508, p, n);
     return dot(s.rgb, vec3(0.2126, 0.7152, 0.0722));
 }
 
