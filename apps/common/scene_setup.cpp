@@ -1,5 +1,7 @@
 #include "apps/common/scene_setup.h"
 
+#include <cstdlib>
+
 #include "engine/light_spec.h"
 #include "engine/log.h"
 #include "engine/scene_loader.h"
@@ -81,6 +83,12 @@ Camera camera_from_args(const ArgParser& args, const Scene& scene) {
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
     }
+}
+
+std::filesystem::path fresh_scene_dir(const char* purpose) {
+    std::string pattern = cat("/tmp/lightcast-", purpose, "-XXXXXX");
+    if (!mkdtemp(pattern.data())) throw std::runtime_error(cat("cannot create a temporary folder for the ", purpose, " scene"));
+    return pattern;
 }
 
 }  // namespace lc

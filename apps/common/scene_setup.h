@@ -2,6 +2,8 @@
 // the scene loading they drive.
 #pragma once
 
+#include <filesystem>
+
 #include "apps/common/cli_args.h"
 #include "engine/camera.h"
 #include "engine/gl_context.h"
@@ -23,6 +25,22 @@ GlBackend gl_backend_from_args(const ArgParser& args);
 std::unique_ptr<GlContext> create_context_from_args(const ArgParser& args, int width = 1280, int height = 720);
 
 // --camera-index, --look-at, --fov.
+// A new empty folder under /tmp for the atlased scene a server writes and
+// serves (never inside the repository or an output folder: the shared
+// scenes must not be copied around). Throws when it cannot be made.
+std::filesystem::path fresh_scene_dir(const char* purpose);
+// The same, removed with everything in it when the object goes.
+struct ScopedSceneDir {
+    std::filesystem::path path;
+    explicit ScopedSceneDir(const char* purpose) : path(fresh_scene_dir(purpose)) {}
+    ~ScopedSceneDir() {
+        std::error_code ignored;
+        std::filesystem::remove_all(path, ignored);
+    }
+    ScopedSceneDir(const ScopedSceneDir&) = delete;
+    ScopedSceneDir& operator=(const ScopedSceneDir&) = delete;
+};
+
 void add_camera_options(ArgParser& args);
 Camera camera_from_args(const ArgParser& args, const Scene& scene);
 

@@ -88,6 +88,9 @@ nlohmann::json key_numbers(const std::string& bench, const nlohmann::json& r) {
     if (bench == "stream")
         return {{"lightmap_stream_kbps", r["lightmap_stream_kbps"]}, {"pixel_stream_kbps", r["pixel_stream_kbps"]},
                 {"pixel_stream_size", r["pixel_stream_size"]}, {"lightmap_over_pixel", r["lightmap_over_pixel"]},
+                {"lightmap_stream_steady_kbps", r["lightmap_stream_steady_kbps"]},
+                {"pixel_stream_steady_kbps", r["pixel_stream_steady_kbps"]},
+                {"lightmap_over_pixel_steady", r["lightmap_over_pixel_steady"]},
                 {"server_time_per_frame", r["server_time_per_frame"]}};
     return nullptr;
 }
@@ -196,7 +199,7 @@ int run_bench_all(int argc, char** argv) {
                     add({"--lightmap", lm, "--voxels", "32", "--move-frames", "4", "--idle-frames", "2", "--clients",
                          "1", "--client-size", "96x54"});
                 else
-                    add({"--lightmap", lm, "--move-frames", "20", "--idle-frames", "10", "--clients", "1,8",
+                    add({"--lightmap", lm, "--move-frames", "40", "--idle-frames", "20", "--clients", "1,8",
                          "--client-size", "1920x1080"});
             }
             std::filesystem::create_directories(dir);

@@ -44,6 +44,7 @@ std::string light_message(const LightEvent& e, const std::string& token) {
 
 struct StreamRun {
     std::uint64_t bytes = 0;   // lightmap frames received by client 0
+    std::uint64_t first_frame_bytes = 0;   // its first (key) frame
     std::vector<double> frame_ms;
     int frames_received = 0;
 };
@@ -64,6 +65,7 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
             for (std::size_t i = 0; i < cs.size(); ++i)
                 while (auto m = cs[i]->receive(pump, i == 0 ? wait_ms : 0)) {
                     if (m->opcode == 2 && i == 0) {
+                        if (run.frames_received == 0) run.first_frame_bytes = m->data.size();
                         run.bytes += m->data.size();
                         ++run.frames_received;
                     }
@@ -143,7 +145,8 @@ int run_bench_stream(int argc, char** argv) {
     std::filesystem::create_directories(out);
     o.network.port = 0;
     o.network.web_root = out;
-    o.network.scene_root = out / "scene";
+    const ScopedSceneDir scene_dir("bench-stream");   // outlives the server
+    o.network.scene_root = scene_dir.path;
     o.network.max_clients = 2000;
 
     Scene scene = load_scene_from_args(args);
@@ -172,7 +175,7 @@ int run_bench_stream(int argc, char** argv) {
         }
     }
     nlohmann::json by_mode = nlohmann::json::object();
-    double lightmap_kbps = 0.0;
+    double lightmap_kbps = 0.0, lightmap_steady_kbps = 0.0;
     for (const std::string& mode : modes) {
         o.per_client_specular = mode == "per-client";
         for (int n : client_counts) {
@@ -182,7 +185,10 @@ int run_bench_stream(int argc, char** argv) {
             by_mode[mode][std::to_string(n)] = {{"mean_frame_ms", mean}, {"p95_frame_ms", percentile(run.frame_ms, 0.95)},
                                                 {"frames_received_by_client_0", run.frames_received},
                                                 {"bytes_received_by_client_0", run.bytes}};
-            if (lightmap_kbps == 0.0) lightmap_kbps = run.bytes * 8.0 / 1000.0 / seconds;
+            if (lightmap_kbps == 0.0) {
+                lightmap_kbps = run.bytes * 8.0 / 1000.0 / seconds;
+                lightmap_steady_kbps = (run.bytes - run.first_frame_bytes) * 8.0 / 1000.0 / seconds;
+            }
         }
     }
     results["server_time_per_frame"] = by_mode;
@@ -198,7 +204,7 @@ int run_bench_stream(int argc, char** argv) {
     renderer.set_gi(&gi);
     CodecOptions pixel_codec = o.codec;
     FrameEncoder encoder(cw, ch, pixel_codec);
-    std::uint64_t pixel_bytes = 0;
+    std::uint64_t pixel_bytes = 0, pixel_first_bytes = 0;
     std::size_t next_event = 0;
     for (int f = 0; f < script.frame_count(); ++f) {
         const double t = f / script.fps;
@@ -215,16 +221,24 @@ int run_bench_stream(int argc, char** argv) {
             baker->bake();
         }
         const FloatImage frame = renderer.render(camera_of_pose(script.pose_at(t), scene), cw, ch);
-        pixel_bytes += encoder.encode(to_display(frame), f == 0).size();
+        const std::size_t size = encoder.encode(to_display(frame), f == 0).size();
+        if (f == 0) pixel_first_bytes = size;
+        pixel_bytes += size;
     }
     const double pixel_kbps = pixel_bytes * 8.0 / 1000.0 / seconds;
     results["lightmap_stream_kbps"] = lightmap_kbps;
     results["pixel_stream_kbps"] = pixel_kbps;
     results["pixel_stream_size"] = {cw, ch};
     results["lightmap_over_pixel"] = pixel_kbps > 0 ? lightmap_kbps / pixel_kbps : 0.0;
+    // Without each stream's first (key) frame: what a longer session costs per second.
+    const double pixel_steady_kbps = (pixel_bytes - pixel_first_bytes) * 8.0 / 1000.0 / seconds;
+    results["lightmap_stream_steady_kbps"] = lightmap_steady_kbps;
+    results["pixel_stream_steady_kbps"] = pixel_steady_kbps;
+    results["lightmap_over_pixel_steady"] = pixel_steady_kbps > 0 ? lightmap_steady_kbps / pixel_steady_kbps : 0.0;
     std::ofstream(out / "results.json") << results.dump(2) << '\n';
-    std::printf("lightmap stream %.0f kbit/s, pixel stream (%dx%d) %.0f kbit/s, ratio %.3f\n", lightmap_kbps, cw, ch,
-                pixel_kbps, lightmap_kbps / std::max(pixel_kbps, 1e-9));
+    std::printf("lightmap stream %.0f kbit/s, pixel stream (%dx%d) %.0f kbit/s, ratio %.3f; without the first key frames "
+                "%.0f vs %.0f kbit/s, ratio %.3f\n", lightmap_kbps, cw, ch, pixel_kbps, lightmap_kbps / std::max(pixel_kbps, 1e-9),
+                lightmap_steady_kbps, pixel_steady_kbps, lightmap_steady_kbps / std::max(pixel_steady_kbps, 1e-9));
     for (const std::string& mode : modes)
         for (int n : client_counts)
             std::printf("server time per frame with %d client(s), %s streams: mean %.1f ms, p95 %.1f ms\n", n, mode.c_str(),

@@ -50,7 +50,8 @@ int run_bench_web(int argc, char** argv) {
     if (o.bake.lightmap % 2) throw UsageError("--lightmap must be even for the video frame");
     o.network.port = 0;
     o.network.web_root = LIGHTCAST_WEB_DIR;
-    o.network.scene_root = out / "scene";
+    const ScopedSceneDir scene_dir("bench-web");   // outlives the server
+    o.network.scene_root = scene_dir.path;
     atlas_for_lightmap(scene, o.bake.lightmap);
     auto context = create_context_from_args(args);
     log_info("computing the lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ")...");

@@ -83,7 +83,8 @@ int run_compare(int argc, char** argv) {
     o.codec.crf = parse_float("--crf", args.require("--crf"));
     o.network.port = 0;
     o.network.web_root = LIGHTCAST_WEB_DIR;
-    o.network.scene_root = out / "scene";
+    const ScopedSceneDir scene_dir("compare");   // outlives the server
+    o.network.scene_root = scene_dir.path;
     atlas_for_lightmap(scene, o.bake.lightmap);
     auto context = create_context_from_args(args, width, height);
     log_info("computing the lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ")...");

@@ -73,11 +73,7 @@ int run_serve(int argc, char** argv) {
         static_cast<std::size_t>(parse_int("--max-message-bytes", args.require("--max-message-bytes"), 256, 1 << 26));
     o.network.web_root = args.require("--web-root");
     std::string scene_dir = args.require("--scene-dir");
-    if (scene_dir == "(a fresh temporary folder)") {
-        char pattern[] = "/tmp/lightcast-scene-XXXXXX";
-        if (!mkdtemp(pattern)) throw std::runtime_error("cannot create a temporary folder");
-        scene_dir = pattern;
-    }
+    if (scene_dir == "(a fresh temporary folder)") scene_dir = fresh_scene_dir("serve");
     o.network.scene_root = scene_dir;
 
     Scene scene = load_scene_from_args(args);

@@ -1,4 +1,5 @@
 #include "apps/studio/studio_app.h"
+#include "apps/common/scene_setup.h"
 
 #include "apps/studio/screenshot.h"
 #include "apps/studio/studio_export.h"
@@ -20,12 +21,6 @@
 
 namespace lc {
 namespace {
-
-std::string make_scene_root() {
-    char pattern[] = "/tmp/lightcast-studio-XXXXXX";
-    if (!mkdtemp(pattern)) throw std::runtime_error("cannot create a temporary folder for the served scene");
-    return pattern;
-}
 
 bool is_gltf(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
@@ -72,7 +67,7 @@ StudioApp::StudioApp(StudioOptions options, Scene scene) : options_(std::move(op
     panels_.push_back(make_voxels_panel());
     panels_.push_back(make_timing_panel());
 
-    if (options_.serve_port) scene_root_ = make_scene_root();
+    if (options_.serve_port) scene_root_ = fresh_scene_dir("studio");
     AtlasStats atlas;
     Scene atlased = atlas_for_studio(scene, options_.bake.lightmap, &atlas);
     session_ = std::make_unique<StudioSession>(std::move(atlased), atlas, settings_for(options_.bake));
