@@ -86,7 +86,6 @@ async function main() {
       }).catch((e) => report(`scene ${hello.scene_url}: ${e.message}`));
     },
     onFrame: (frame, header, hello) => {
-      if (params.has('debugframe')) { window.__frame?.close(); window.__frame = frame.clone(); }
       renderer.setLightmapFrame(frame, hello.lightmap_size, [hello.tone_curve.exposure, hello.tone_curve.white]);
     },
     onLights: (lights) => renderer.setLights(lights),
