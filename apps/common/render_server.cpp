@@ -135,11 +135,13 @@ std::string RenderServer::on_open(int client) {
     return proto::to_json(h);
 }
 
-void RenderServer::on_ready(int client) {
+std::string RenderServer::lights_text() const {
     proto::LightsMsg m;
     for (const Light& l : current_lights_) m.lights.push_back(state_of(l));
-    net_->send_text(client, proto::to_json(m));
+    return proto::to_json(m);
 }
+
+void RenderServer::on_ready(int client) { net_->send_text(client, lights_text()); }
 
 void RenderServer::reply_error(int client, const std::string& code, const std::string& message) {
     net_->send_text(client, proto::to_json(proto::ErrorMsg{code, message}));
@@ -159,12 +161,8 @@ void RenderServer::on_text(int client, std::string_view text) {
     if (const auto* cam = std::get_if<proto::CameraMsg>(&m)) {
         ClientState& c = clients_[client];
         if (c.reckoning.add(pose_of(*cam))) {
-            c.has_pose = true;
-            c.pose_time = cam->time;
-            c.last_seen = now();
             camera_moved_ = true;
             newest_client_ = client;
-            newest_pose_time_ = cam->time;
         }
     } else if (const auto* edit = std::get_if<proto::LightEdit>(&m)) {
         handle(client, *edit);
@@ -206,9 +204,7 @@ void RenderServer::lights_edited() {
     lights_changed_ = true;
     if (!net_) return;
     // Every client draws direct light itself: it needs the new list.
-    proto::LightsMsg m;
-    for (const Light& l : current_lights_) m.lights.push_back(state_of(l));
-    const std::string text = proto::to_json(m);
+    const std::string text = lights_text();
     for (const auto& [id, c] : clients_) net_->send_text(id, text);
 }
 
@@ -222,10 +218,10 @@ std::vector<CameraPose> RenderServer::marking_cameras() const {
     // ones while there is room.
     std::vector<const DeadReckoning*> order;
     if (!local_.empty()) order.push_back(&local_);
-    if (newest_client_ && clients_.count(newest_client_) && clients_.at(newest_client_).has_pose)
+    if (newest_client_ && clients_.count(newest_client_) && !clients_.at(newest_client_).reckoning.empty())
         order.push_back(&clients_.at(newest_client_).reckoning);
     for (const auto& [id, c] : clients_)
-        if (c.has_pose && id != newest_client_) order.push_back(&c.reckoning);
+        if (!c.reckoning.empty() && id != newest_client_) order.push_back(&c.reckoning);
     std::vector<CameraPose> cameras;
     for (const DeadReckoning* r : order)
         if (cameras.size() < kMaxMarkCameras) cameras.push_back(r->latest());
@@ -262,9 +258,16 @@ void RenderServer::send_per_client_frames(bool changed) {
     for (auto& [id, c] : clients_) {
         const bool need_key = net_->client_needs_key(id);
         if (!changed && !need_key) continue;
-        // Its own view's specular part over the texels this frame marked.
-        if (changed && c.has_pose && last_.marked_specular > 0)
+        // Its own view's specular part over the texels this frame marked, when
+        // its A can have changed: it moved, or the light did (another client's
+        // move alone changes none of this client's A).
+        const bool has_pose = !c.reckoning.empty();
+        const double pose_time = has_pose ? c.reckoning.latest().time : 0.0;
+        const bool lighting_changed = last_.strategy == Strategy::LightChange || last_.strategy == Strategy::Full;
+        if (changed && has_pose && last_.marked_specular > 0 && (pose_time != c.traced_pose_time || lighting_changed)) {
             baker_->trace_specular(c.specular.id(), c.reckoning.latest().position, &timer);
+            c.traced_pose_time = pose_time;
+        }
         if (!shared) shared = baker_->read_lightmap();
         bool is_key = false;
         std::vector<std::uint8_t> au;
@@ -276,8 +279,8 @@ void RenderServer::send_per_client_frames(bool changed) {
         header.key_frame = is_key;
         header.frame_number = c.frame_number++;
         header.server_time_us = static_cast<std::uint64_t>(now() * 1e6);
-        header.has_pose_time = c.has_pose;
-        header.pose_time = c.has_pose ? c.pose_time : 0.0;
+        header.has_pose_time = has_pose;
+        header.pose_time = pose_time;
         header.marked_texels = static_cast<std::uint32_t>(last_.marked);
         if (net_->send_frame(id, proto::encode_frame(header, au), is_key)) {
             c.last_frame_time = now();
@@ -303,8 +306,9 @@ void RenderServer::send_shared_frame(bool changed) {
     header.key_frame = is_key;
     header.frame_number = frame_number_++;
     header.server_time_us = static_cast<std::uint64_t>(now() * 1e6);
-    header.has_pose_time = newest_client_ != 0;
-    header.pose_time = header.has_pose_time ? newest_pose_time_ : 0.0;
+    const auto newest = clients_.find(newest_client_);
+    header.has_pose_time = newest != clients_.end() && !newest->second.reckoning.empty();
+    header.pose_time = header.has_pose_time ? newest->second.reckoning.latest().time : 0.0;
     header.marked_texels = static_cast<std::uint32_t>(last_.marked);
     net_->broadcast_frame(proto::encode_frame(header, au), is_key);
     for (auto& [id, c] : clients_) c.last_frame_time = now();

@@ -87,10 +87,8 @@ public:
 
 private:
     struct ClientState {
-        DeadReckoning reckoning;
-        bool has_pose = false;
-        double pose_time = 0.0;   // client time of the pose its A follows
-        double last_seen = 0.0;   // server time of the last camera
+        DeadReckoning reckoning;  // empty until its first camera; latest().time is the pose its A follows
+        double traced_pose_time = -1.0;   // the pose its A was last traced for
         double last_frame_time = 0.0;   // server time its last frame was computed
         int errors = 0;
         Texture specular;         // RGBA16F; A = the specular part for its view
@@ -105,6 +103,7 @@ private:
     void handle(int client, const proto::LightEdit& edit);
     void reply_error(int client, const std::string& code, const std::string& message);
     std::vector<CameraPose> marking_cameras() const;
+    std::string lights_text() const;   // the `lights` message for the current list
     void lights_edited();
     void send_per_client_frames(bool changed);
     void send_shared_frame(bool changed);
@@ -124,8 +123,7 @@ private:
     std::map<int, ClientState> clients_;
     DeadReckoning local_;
     bool camera_moved_ = false, lights_changed_ = false;
-    int newest_client_ = 0;            // broadcast mode: whose view A follows (the latest camera)
-    double newest_pose_time_ = 0.0;
+    int newest_client_ = 0;            // whose view the shared A follows (the latest camera)
     std::uint32_t frame_number_ = 0;
     std::uint64_t frames_encoded_ = 0, frames_computed_ = 0;
     FrameStats last_;
