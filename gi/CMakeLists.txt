@@ -11,7 +11,10 @@ add_library(lc_gi STATIC
   vrlm_marker.cpp
   lightmap_baker.cpp
   gi_sources.cpp
+  area_lights.cpp
+  area_light_set.cpp
   reference_tracer.cpp
   lightmap_error.cpp
+  reference_cache.cpp
 )
 target_link_libraries(lc_gi PUBLIC lc_engine PRIVATE embree)

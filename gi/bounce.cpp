@@ -12,14 +12,15 @@ BounceSplat::BounceSplat(const VoxelGrid& grid)
       max_(Buffer::create()),
       volume_(Texture::create(GL_TEXTURE_3D)) {
     const GLsizeiptr voxels = static_cast<GLsizeiptr>(grid.resolution) * grid.resolution * grid.resolution;
-    glNamedBufferStorage(accum_.id(), voxels * 4 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(accum_.id(), voxels * 8 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(max_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
-    glTextureStorage3D(volume_.id(), 1, GL_RGBA16F, grid.resolution, grid.resolution, grid.resolution);
+    glTextureStorage3D(volume_.id(), 1, GL_RGBA16F, grid.resolution, grid.resolution, 2 * grid.resolution);
     glTextureParameteri(volume_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(volume_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
-void BounceSplat::run(const TexelGBuffer& tsg, const ConeTracer& tracer, GLuint lightmap, StageTimer* timer) {
+void BounceSplat::run(const TexelGBuffer& tsg, const ConeTracer& tracer, const Voxelizer& voxels, GLuint lightmap,
+                      StageTimer* timer) {
     StageScope stage(timer, "bounce");
     const GLuint zero = 0;
     glClearNamedBufferData(accum_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
@@ -30,6 +31,8 @@ void BounceSplat::run(const TexelGBuffer& tsg, const ConeTracer& tracer, GLuint 
     splat_.set("u_voxel_resolution", grid_.resolution);
     tsg.bind();
     glBindTextureUnit(3, lightmap);
+    glBindTextureUnit(11, voxels.normal());
+    glBindTextureUnit(4, tracer.buried());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, tracer.texel_list());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, accum_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, max_.id());

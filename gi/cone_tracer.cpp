@@ -40,6 +40,8 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     program.set("u_cone_tan", diffuse_cone_tan(options));
     glProgramUniform4fv(program.id(), program.location("u_cones"), static_cast<GLsizei>(cones.size()), &cones[0][0]);
     glBindTextureUnit(4, radiance.base);
+    glBindTextureUnit(22, radiance.base_back);
+    glBindTextureUnit(23, radiance.side_axis);
     for (int d = 0; d < 6; ++d) glBindTextureUnit(14 + d, radiance.aniso[d]);
 }
 
@@ -80,15 +82,16 @@ ConeTracer::Counts ConeTracer::listed() const {
     return {header[3], header[4], header[5]};
 }
 
-void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, GLuint stale,
-                     int parts, const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer,
-                     const char* stage_name) {
+void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, const AreaLightSet& area_lights,
+                     GLuint lightmap, GLuint stale, int parts, const glm::vec3& camera_position,
+                     const ConeOptions& options, StageTimer* timer, const char* stage_name) {
     StageScope stage(timer, stage_name);
     trace_program_.use();
     set_cone_uniforms(trace_program_, grid_, options, radiance);
     trace_program_.set("u_parts", parts);
     trace_program_.set("u_camera_position", camera_position);
     tsg.bind();
+    area_lights.bind();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
     glBindImageTexture(0, lightmap, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
     glBindImageTexture(1, buried_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8);

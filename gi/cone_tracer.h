@@ -6,6 +6,7 @@
 #include "engine/gl_objects.h"
 #include "engine/shader.h"
 #include "engine/stage_timer.h"
+#include "gi/area_light_set.h"
 #include "gi/light_injection.h"
 #include "gi/texel_gbuffer.h"
 #include "gi/voxel_grid.h"
@@ -47,8 +48,10 @@ public:
     Counts listed() const;   // reads back the list header
 
     // Computes `parts` of the listed texels that need them into `lightmap`
-    // (RGBA16F); clears `stale` (R8UI) where diffuse was computed.
-    void run(const TexelGBuffer& tsg, const RadianceVolume& radiance, GLuint lightmap, GLuint stale, int parts,
+    // (RGBA16F); clears `stale` (R8UI) where diffuse was computed. The
+    // diffuse part adds the analytic light of `area_lights`.
+    void run(const TexelGBuffer& tsg, const RadianceVolume& radiance, const AreaLightSet& area_lights, GLuint lightmap,
+             GLuint stale, int parts,
              const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer = nullptr,
              const char* stage = "diffuse");
 

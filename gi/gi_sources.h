@@ -5,6 +5,7 @@
 
 #include "engine/direct_renderer.h"
 #include "engine/image_io.h"
+#include "gi/area_light_set.h"
 #include "gi/cone_tracer.h"
 
 namespace lc {
@@ -22,17 +23,24 @@ private:
     GLuint lightmap_ = 0;
 };
 
+// The cones plus the analytic light of the emissive surfaces (`area_lights`,
+// which must outlive this), i.e. what the lightmap holds, per pixel.
 class ScreenVctGi final : public GiSource {
 public:
-    ScreenVctGi(const VoxelGrid& grid, const RadianceVolume& radiance, const ConeOptions& cones)
-        : grid_(grid), radiance_(radiance), cones_(cones) {}
+    ScreenVctGi(const VoxelGrid& grid, const RadianceVolume& radiance, const ConeOptions& cones,
+                const AreaLightSet& area_lights)
+        : grid_(grid), radiance_(radiance), cones_(cones), area_lights_(area_lights) {}
     int mode() const override { return 2; }
-    void bind(const Program& program) const override { set_cone_uniforms(program, grid_, cones_, radiance_); }
+    void bind(const Program& program) const override {
+        set_cone_uniforms(program, grid_, cones_, radiance_);
+        area_lights_.bind();
+    }
 
 private:
     VoxelGrid grid_;
     RadianceVolume radiance_;
     ConeOptions cones_;
+    const AreaLightSet& area_lights_;
 };
 
 }  // namespace lc

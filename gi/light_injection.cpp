@@ -8,7 +8,9 @@ LightInjection::LightInjection(const VoxelGrid& grid)
     : grid_(grid),
       program_({{GL_COMPUTE_SHADER, "inject_light.comp"}}, {LightSet::max_lights_define()}),
       mip_program_({{GL_COMPUTE_SHADER, "aniso_mip.comp"}}),
+      empty_area_lights_(Scene{}, 0, 1),
       radiance_(Texture::create(GL_TEXTURE_3D)),
+      radiance_back_(Texture::create(GL_TEXTURE_3D)),
       empty_bounce_(Texture::create(GL_TEXTURE_3D)) {
     const int r = grid.resolution;
     const float transparent[4] = {0, 0, 0, 0};
@@ -22,6 +24,8 @@ LightInjection::LightInjection(const VoxelGrid& grid)
     };
     glTextureStorage3D(radiance_.id(), 1, GL_RGBA16F, r, r, r);
     configure(radiance_.id(), 1);
+    glTextureStorage3D(radiance_back_.id(), 1, GL_RGBA16F, r, r, r);
+    configure(radiance_back_.id(), 1);
     const int aniso_levels = std::max(grid.levels() - 1, 1);
     for (Texture& t : aniso_) {
         t = Texture::create(GL_TEXTURE_3D);
@@ -32,8 +36,8 @@ LightInjection::LightInjection(const VoxelGrid& grid)
     glClearTexImage(empty_bounce_.id(), 0, GL_RGBA, GL_FLOAT, transparent);
 }
 
-void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, GLuint bounce, StageTimer* timer,
-                         bool direct) {
+void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, const AreaLightSet* area_lights,
+                         GLuint bounce, StageTimer* timer, bool direct) {
     {
         StageScope stage(timer, "inject");
         program_.use();
@@ -42,11 +46,17 @@ void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, GLuint
         program_.set("u_voxel_resolution", grid_.resolution);
         program_.set("u_direct", direct ? 1 : 0);
         lights.bind();
+        program_.set("u_area", area_lights ? 1 : 0);
+        if (area_lights) area_lights->bind();
+        else empty_area_lights_.bind();   // the block must be bound even when unused
         glBindTextureUnit(10, voxels.albedo_opacity());
         glBindTextureUnit(11, voxels.normal());
         glBindTextureUnit(12, voxels.emission());
         glBindTextureUnit(13, bounce ? bounce : empty_bounce_.id());
+        program_.set("u_has_bounce", bounce ? 1 : 0);
         glBindImageTexture(0, radiance_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+        glBindImageTexture(1, radiance_back_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+        side_axis_ = voxels.normal();
         const GLuint groups = (grid_.resolution + 3) / 4;
         glDispatchCompute(groups, groups, groups);
         glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -64,6 +74,9 @@ void LightInjection::build_mips() {
         // level from the same direction's previous one.
         for (int d = 0; d < 6; ++d) glBindTextureUnit(10 + d, level == 0 ? radiance_.id() : aniso_[d].id());
         mip_program_.set("u_src_level", level == 0 ? 0 : level - 1);
+        mip_program_.set("u_from_base", level == 0 ? 1 : 0);
+        glBindTextureUnit(16, radiance_back_.id());
+        glBindTextureUnit(17, side_axis_);
         mip_program_.set("u_size", size);
         for (int d = 0; d < 6; ++d)
             glBindImageTexture(d, aniso_[d].id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
@@ -76,6 +89,8 @@ void LightInjection::build_mips() {
 RadianceVolume LightInjection::radiance() const {
     RadianceVolume v;
     v.base = radiance_.id();
+    v.base_back = radiance_back_.id();
+    v.side_axis = side_axis_;
     for (int d = 0; d < 6; ++d) v.aniso[d] = aniso_[d].id();
     return v;
 }

@@ -1,10 +1,11 @@
 // Light injection: fills the radiance volume (RGBA16F, premultiplied
-// radiance + opacity) from the voxels, the lights' shadow maps, emission and
-// bounced light, then builds its anisotropic mips (VoxelGrid::levels() levels
-// in all). Redone only when lights or geometry change (or after a bounce).
+// radiance + opacity) from the voxels, the lights' shadow maps, the area
+// lights (emissive surfaces), emission and bounced light, then builds its
+// anisotropic mips (VoxelGrid::levels() levels in all). Redone only when lights or geometry change (or after a bounce).
 #pragma once
 
 #include "engine/light_set.h"
+#include "gi/area_light_set.h"
 #include "engine/stage_timer.h"
 #include "gi/voxelizer.h"
 
@@ -13,7 +14,9 @@ namespace lc {
 // What cone tracing reads: the isotropic level 0 and, for levels 1.., one
 // volume per travel direction (+x, -x, +y, -y, +z, -z).
 struct RadianceVolume {
-    GLuint base = 0;
+    GLuint base = 0;        // level 0, front sides (RGBA16F)
+    GLuint base_back = 0;   // level 0, back sides
+    GLuint side_axis = 0;   // the voxels' side axes (Voxelizer::normal())
     GLuint aniso[6] = {};
 };
 
@@ -22,8 +25,11 @@ public:
     explicit LightInjection(const VoxelGrid& grid);
 
     // `bounce`: an RGBA16F volume of bounced radiance per voxel, or 0 for none.
-    void run(const Voxelizer& voxels, const LightSet& lights, GLuint bounce, StageTimer* timer = nullptr,
-             bool direct = true);
+    // `area_lights`: the emitters whose direct light the voxels get
+    // analytically, or null for none (a later bounce: the bounce volume
+    // already carries their reflected light).
+    void run(const Voxelizer& voxels, const LightSet& lights, const AreaLightSet* area_lights, GLuint bounce,
+             StageTimer* timer = nullptr, bool direct = true);
 
     RadianceVolume radiance() const;
 
@@ -32,7 +38,9 @@ private:
 
     VoxelGrid grid_;
     Program program_, mip_program_;
-    Texture radiance_, empty_bounce_;
+    AreaLightSet empty_area_lights_;
+    Texture radiance_, radiance_back_, empty_bounce_;
+    GLuint side_axis_ = 0;   // the voxel normal volume of the last run()
     Texture aniso_[6];
 };
 

@@ -10,6 +10,7 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
       lights_(lights),
       options_(options),
       grid_(fit_voxel_grid(scene.scene().bounds(), options.voxels)),
+      area_lights_(scene.scene(), options.area_lights),
       tsg_(options.lightmap),
       voxelizer_(grid_),
       injection_(grid_),
@@ -34,26 +35,29 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
 
 void LightmapBaker::prepare_geometry(StageTimer* timer) {
     tsg_.run(scene_, timer);
-    voxelizer_.run(scene_, timer);
+    voxelizer_.run(scene_, timer, area_lights_.analytic_materials());
+    area_lights_.update(scene_, timer);
     geometry_ready_ = true;
 }
 
-void LightmapBaker::inject(StageTimer* timer) { injection_.run(voxelizer_, lights_, 0, timer); }
+void LightmapBaker::inject(StageTimer* timer) { injection_.run(voxelizer_, lights_, &area_lights_, 0, timer); }
 
 void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer) {
-    tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kDiffuse, camera_position, options_.cones,
-                timer, "diffuse");
+    tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
+                options_.cones, timer, "diffuse");
     // Bounces splat the whole lightmap into the voxels: only when every texel
     // was just traced (a partial list would bounce a partial lightmap).
     for (int b = 1; all_texels && b < options_.bounces; ++b) {
-        bounce_.run(tsg_, tracer_, lightmap_.id(), timer);
-        injection_.run(voxelizer_, lights_, bounce_.bounce_volume(), timer);
-        tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kDiffuse, camera_position,
+        bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer);
+        // No area lights here: the splatted lightmap already holds their
+        // direct light at every texel, so the bounce volume reflects it.
+        injection_.run(voxelizer_, lights_, nullptr, bounce_.bounce_volume(), timer);
+        tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
                     options_.cones, timer, "diffuse");
     }
     if (specular)
-        tracer_.run(tsg_, injection_.radiance(), lightmap_.id(), stale_.id(), kSpecular, camera_position, options_.cones,
-                    timer, "specular");
+        tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kSpecular, camera_position,
+                    options_.cones, timer, "specular");
     dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, timer);
 }
 
@@ -91,14 +95,12 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
     stats.strategy = plan.strategy;
     if (plan.strategy == Strategy::Idle) return stats;   // nothing changed: no GI work at all
     if (plan.strategy == Strategy::Full || !geometry_ready_) prepare_geometry(&timer);
-    // With several bounces a light change alters every texel's bounced light,
-    // so it is recomputed as a whole (the partial update is exact for one bounce).
-    FramePlan p = plan;
-    if (p.strategy == Strategy::LightChange && options_.bounces > 1) {
-        p.trace_all = true;
-        p.stale_all = false;
-    }
+    // A light change injects direct light only, so what it traces at once is
+    // the first bounce; the scheduler then feeds the completed lightmap back
+    // (bounce_feedback), one bounce per fill of the lightmap.
+    const FramePlan& p = plan;
     if (p.reinject) inject(&timer);
+    if (p.bounce_feedback) feed_back_bounce(&timer);
     if (p.stale_all) {
         const GLuint one = 1;
         glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);
@@ -117,6 +119,19 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
     return stats;
 }
 
+void LightmapBaker::feed_back_bounce(StageTimer* timer) {
+    // The splat reads the texel list: list every valid texel first.
+    FramePlan all;
+    all.strategy = Strategy::Full;
+    all.trace_all = true;
+    marker_.run(scene_, tsg_, all, {}, stale_.id(), timer);
+    tracer_.list_marked(marker_.markmap(), timer);
+    bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer);
+    // No area lights: the lightmap holds their direct light, so the splat
+    // already carries what they put on the voxels.
+    injection_.run(voxelizer_, lights_, nullptr, bounce_.bounce_volume(), timer);
+}
+
 std::size_t LightmapBaker::count_stale() const {
     std::vector<std::uint8_t> stale(static_cast<std::size_t>(options_.lightmap) * options_.lightmap);
     std::vector<float> pos(stale.size() * 4);
@@ -129,7 +144,8 @@ std::size_t LightmapBaker::count_stale() const {
 }
 
 void LightmapBaker::trace_specular(GLuint target, const glm::vec3& eye, StageTimer* timer) {
-    tracer_.run(tsg_, injection_.radiance(), target, stale_.id(), kSpecular, eye, options_.cones, timer, "specular");
+    tracer_.run(tsg_, injection_.radiance(), area_lights_, target, stale_.id(), kSpecular, eye, options_.cones, timer,
+                "specular");
     dilation_.run(tsg_, tracer_.buried(), target, options_.dilate, timer);
 }
 

@@ -1,4 +1,4 @@
-// The lightmap pipeline: TSG, voxelization, light injection, anisotropic
+// The lightmap pipeline: TSG, voxelization, area-light shadows, light injection, anisotropic
 // mips, VRLM marking, cone tracing of the marked texels, extra bounces,
 // dilation. bake() computes the whole lightmap (the paper's "scene load"
 // strategy); run_frame() carries out one frame's FramePlan from the
@@ -9,6 +9,7 @@
 #include "engine/image_io.h"
 #include "engine/light_set.h"
 #include "engine/stage_timer.h"
+#include "gi/area_light_set.h"
 #include "gi/bounce.h"
 #include "gi/cone_tracer.h"
 #include "gi/dilation.h"
@@ -26,8 +27,9 @@ namespace lc {
 struct BakeOptions {
     int lightmap = 1024;          // lightmap texels per edge (the atlas resolution)
     int voxels = 128;             // voxel grid resolution per edge (power of two)
-    int bounces = 1;              // 1 = the paper's single bounce; each extra one re-injects the lightmap
+    int bounces = 1;              // 1 = the paper's single bounce; each extra one re-injects the lightmap (CLI default: 3)
     int dilate = 4;               // dilation steps (>= the atlas padding)
+    int area_lights = 8;          // emitters lit analytically (gi/area_light_set.h); 0 = emission only through the voxels
     ConeOptions cones;
     MarkerOptions marker;
     glm::vec3 camera_position{0.0f};   // view point for the specular part (A) of bake()
@@ -73,6 +75,7 @@ public:
     FloatImage read_lightmap() const { return read_texture(lightmap_.id()); }   // rows in UV order (v = 0 first)
     FloatImage read_texture(GLuint lightmap_sized_rgba) const;
     const VoxelGrid& grid() const { return grid_; }
+    const AreaLightSet& area_lights() const { return area_lights_; }
     RadianceVolume radiance() const { return injection_.radiance(); }
     const Voxelizer& voxelizer() const { return voxelizer_; }   // albedo/opacity volume (the studio's voxel view)
     const ConeOptions& cones() const { return options_.cones; }
@@ -87,11 +90,14 @@ public:
 private:
     void prepare_geometry(StageTimer* timer);
     void trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer);
+    // One more bounce: the whole lightmap's reflected light into the voxels, then injection.
+    void feed_back_bounce(StageTimer* timer);
 
     const GpuScene& scene_;
     const LightSet& lights_;
     BakeOptions options_;
     VoxelGrid grid_;
+    AreaLightSet area_lights_;
     TexelGBuffer tsg_;
     Voxelizer voxelizer_;
     LightInjection injection_;

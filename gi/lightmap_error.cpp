@@ -21,6 +21,7 @@ LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference
     if (mask.size() != n)
         throw std::invalid_argument(cat("lightmap error: mask has ", mask.size(), " entries for ", n, " texels"));
     if (!(options.floor_fraction >= 0.0)) throw std::invalid_argument("lightmap error: floor fraction must be >= 0");
+    if (std::isnan(options.absolute_floor)) throw std::invalid_argument("lightmap error: the floor is NaN");
 
     // Two passes: the floor needs the mean reference first.
     LightmapError e;
@@ -42,9 +43,11 @@ LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference
     const double count = double(used.size());
     e.mean_reference = sum_ref / count;
     e.mean_test = sum_test / count;
-    e.floor = options.floor_fraction * e.mean_reference;
-    double sq = 0.0, rel = 0.0, bias = 0.0;
+    e.floor = options.absolute_floor >= 0.0 ? options.absolute_floor : options.floor_fraction * e.mean_reference;
+    double sq = 0.0, rel = 0.0, bias = 0.0, se2 = 0.0;
     for (std::size_t i : used) {
+        const double se = std::max(0.0, double(reference.rgba[4 * i + 3]));
+        se2 += se * se;
         const double r = lightmap_luminance(&reference.rgba[4 * i]), d = lightmap_luminance(&test.rgba[4 * i]) - r;
         sq += d * d;
         bias += d;
@@ -57,7 +60,52 @@ LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference
     e.bias = bias / count;
     e.mean_relative = rel / count;
     e.relative_rmse = e.mean_reference > 0.0 ? e.rmse / e.mean_reference : 0.0;
+    e.reference_noise_rms = std::sqrt(se2 / count);
+    e.rmse_noise_corrected = std::sqrt(std::max(0.0, (sq - se2) / count));
+    e.relative_rmse_noise_corrected = e.mean_reference > 0.0 ? e.rmse_noise_corrected / e.mean_reference : 0.0;
+    e.mean_ratio = e.mean_reference > 0.0 ? e.mean_test / e.mean_reference : 0.0;
     return e;
 }
 
+std::vector<ClassError> lightmap_error_by_class(const FloatImage& test, const FloatImage& reference,
+                                                const std::vector<std::uint8_t>& mask,
+                                                const std::vector<std::uint8_t>& classes,
+                                                const LightmapErrorOptions& options) {
+    if (classes.size() != mask.size())
+        throw std::invalid_argument(cat("lightmap error: class map has ", classes.size(), " entries for ", mask.size(), " texels"));
+    LightmapErrorOptions per_class = options;
+    per_class.absolute_floor = lightmap_error(test, reference, mask, options).floor;
+    std::vector<ClassError> out;
+    for (const SurfaceClassName& c : kSurfaceClasses) {
+        std::vector<std::uint8_t> class_mask(mask.size());
+        for (std::size_t i = 0; i < mask.size(); ++i) class_mask[i] = mask[i] && (classes[i] & c.bit);
+        out.push_back({c.name, lightmap_error(test, reference, class_mask, per_class)});
+    }
+    return out;
+}
+
+nlohmann::json lightmap_error_json(const LightmapError& e) {
+    return {{"compared_texels", e.compared},
+            {"non_finite_texels", e.non_finite},
+            {"rmse", e.rmse},
+            {"relative_rmse", e.relative_rmse},
+            {"rmse_noise_corrected", e.rmse_noise_corrected},
+            {"relative_rmse_noise_corrected", e.relative_rmse_noise_corrected},
+            {"reference_noise_rms", e.reference_noise_rms},
+            {"mean_relative_error", e.mean_relative},
+            {"max_abs_error", e.max_abs},
+            {"bias", e.bias},
+            {"mean_ratio", e.mean_ratio},
+            {"mean_reference", e.mean_reference},
+            {"mean_vct", e.mean_test},
+            {"floor", e.floor}};
+}
+
+nlohmann::json class_errors_json(const std::vector<ClassError>& errors) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const ClassError& c : errors) j[c.name] = lightmap_error_json(c.error);
+    return j;
+}
+
 }  // namespace lc
+

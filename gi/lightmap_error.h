@@ -5,6 +5,9 @@
 
 #include "engine/image_io.h"
 
+#include <nlohmann/json.hpp>
+
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,7 +19,30 @@ struct LightmapErrorOptions {
     // texels in near darkness do not dominate. If the reference is zero on the
     // whole mask, mean_relative is 0 for a zero test image and Inf otherwise.
     double floor_fraction = 0.01;
+    // >= 0: use this floor instead (the per-class errors use the whole mask's).
+    double absolute_floor = -1.0;
 };
+
+// Per-texel surface classes, as bits of one byte (0 = no surface):
+// orientation from the texel's normal (up: normal.y > 0.7, down: < -0.7,
+// vertical: the rest) and exposure (exterior: most of the texel's hemisphere
+// sees out of the scene; interior: the rest). gi/reference_tracer computes them.
+enum SurfaceClass : std::uint8_t {
+    kSurfaceUp = 1,
+    kSurfaceDown = 2,
+    kSurfaceVertical = 4,
+    kSurfaceInterior = 8,
+    kSurfaceExterior = 16,
+};
+struct SurfaceClassName {
+    SurfaceClass bit;
+    const char* name;
+};
+inline constexpr std::array<SurfaceClassName, 5> kSurfaceClasses{{{kSurfaceUp, "up"},
+                                                                  {kSurfaceDown, "down"},
+                                                                  {kSurfaceVertical, "vertical"},
+                                                                  {kSurfaceInterior, "interior"},
+                                                                  {kSurfaceExterior, "exterior"}}};
 
 struct LightmapError {
     std::size_t compared = 0;        // masked texels where both values are finite
@@ -29,6 +55,19 @@ struct LightmapError {
     double mean_test = 0.0;          // mean Y_test
     double relative_rmse = 0.0;      // rmse / mean_reference (0 when that is 0)
     double floor = 0.0;              // the floor used
+    // The reference's own noise taken out: E[(Y_test - Y_ref)^2] = true
+    // squared error + SE^2 for a noise-free test image, so
+    // sqrt(max(0, mean (Y_test - Y_ref)^2 - mean SE^2)), SE from the
+    // reference's A (negative A counts as 0).
+    double reference_noise_rms = 0.0;           // sqrt(mean SE^2)
+    double rmse_noise_corrected = 0.0;
+    double relative_rmse_noise_corrected = 0.0; // / mean_reference (0 when that is 0)
+    double mean_ratio = 0.0;                    // mean_test / mean_reference (0 when that is 0)
+};
+
+struct ClassError {
+    const char* name;   // "up", "down", "vertical", "interior", "exterior"
+    LightmapError error;
 };
 
 // Luminance weights of shaders/gi/cone_trace.glsl (Rec. 709).
@@ -39,5 +78,18 @@ double lightmap_luminance(const float* rgba);
 // differs otherwise.
 LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
                              const LightmapErrorOptions& options = {});
+
+// The same metrics per surface class (kSurfaceClasses order), each over the
+// mask's texels of that class, relative errors with the whole mask's floor.
+// `classes` has one byte of SurfaceClass bits per texel.
+std::vector<ClassError> lightmap_error_by_class(const FloatImage& test, const FloatImage& reference,
+                                                const std::vector<std::uint8_t>& mask,
+                                                const std::vector<std::uint8_t>& classes,
+                                                const LightmapErrorOptions& options = {});
+
+// The numbers as JSON (the keys bench error and bench sweep write), and
+// {class name: numbers} for the per-class errors.
+nlohmann::json lightmap_error_json(const LightmapError& e);
+nlohmann::json class_errors_json(const std::vector<ClassError>& errors);
 
 }  // namespace lc

@@ -5,6 +5,7 @@
 
 #include "engine/atlas_raster.h"
 #include "engine/log.h"
+#include "gi/lightmap_error.h"
 
 #include <embree3/rtcore.h>
 #include <glm/gtc/constants.hpp>
@@ -195,10 +196,10 @@ std::uint64_t mix64(std::uint64_t x) {   // splitmix64's finaliser
     return x ^ (x >> 31);
 }
 
-// Cosine-weighted direction around unit n (Duff et al. 2017 frame, as
-// shaders/gi/cone_trace.glsl's lc_tangent_frame).
-glm::vec3 cosine_direction(glm::vec3 n, Rng& rng) {
-    const float u1 = rng.uniform(), u2 = rng.uniform();
+// Cosine-weighted direction around unit n for a point (u1, u2) of the unit
+// square (Duff et al. 2017 frame, as shaders/gi/cone_trace.glsl's
+// lc_tangent_frame).
+glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
     const float r = std::sqrt(u1), phi = glm::two_pi<float>() * u2;
     const float x = r * std::cos(phi), y = r * std::sin(phi), z = std::sqrt(std::max(0.0f, 1.0f - u1));
     const float s = n.z >= 0.0f ? 1.0f : -1.0f;
@@ -207,6 +208,18 @@ glm::vec3 cosine_direction(glm::vec3 n, Rng& rng) {
     const glm::vec3 t(1.0f + s * n.x * n.x * a, s * b, -s * n.x);
     const glm::vec3 bt(b, s + n.y * n.y * a, -n.y);
     return glm::normalize(x * t + y * bt + z * n);
+}
+
+glm::vec3 cosine_direction(glm::vec3 n, Rng& rng) {
+    const float u1 = rng.uniform(), u2 = rng.uniform();
+    return cosine_direction(n, u1, u2);
+}
+
+// The power heuristic (Veach, beta = 2): the weight of the strategy with pdf
+// `a` against the other one's `b`.
+float power_heuristic(float a, float b) {
+    const float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
 // ---------------------------------------------------------------------------
@@ -317,6 +330,83 @@ private:
 };
 
 // ---------------------------------------------------------------------------
+// Emissive triangles, for next-event estimation.
+
+struct EmissiveTriangle {
+    unsigned mesh = 0;
+    std::uint32_t triangle = 0;
+    glm::vec3 a{0.0f}, ab{0.0f}, ac{0.0f};   // vertex and edges
+    glm::vec3 normal{0.0f};                   // the emitting (front) side
+    glm::vec3 radiance{0.0f};
+    bool double_sided = false;
+};
+
+// Triangles chosen with probability proportional to their power (emitted
+// luminance x area, both sides for double-sided materials), a uniform point
+// on the chosen one.
+class EmitterSet {
+public:
+    EmitterSet(const Scene& scene, const RayScene& rays) {
+        area_pdf_.resize(scene.meshes.size());
+        std::vector<double> power;
+        for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+            const MeshData& d = rays.mesh(static_cast<unsigned>(m));
+            const glm::vec3 le = d.material->emission();
+            if (!(luminance(le) > 0.0f) || !std::isfinite(luminance(le))) continue;
+            area_pdf_[m].assign(d.mesh->triangle_count(), 0.0f);
+            for (std::size_t t = 0; t < d.mesh->triangle_count(); ++t) {
+                const std::uint32_t* ix = &d.mesh->indices[3 * t];
+                EmissiveTriangle e;
+                e.mesh = static_cast<unsigned>(m);
+                e.triangle = static_cast<std::uint32_t>(t);
+                e.a = d.mesh->positions[ix[0]];
+                e.ab = d.mesh->positions[ix[1]] - e.a;
+                e.ac = d.mesh->positions[ix[2]] - e.a;
+                const float area = 0.5f * glm::length(glm::cross(e.ab, e.ac));
+                if (!(area > 0.0f) || !std::isfinite(area) || d.face_normal[t] == glm::vec3(0.0f)) continue;
+                e.normal = d.face_normal[t];
+                e.radiance = le;
+                e.double_sided = d.material->double_sided;
+                triangles_.push_back(e);
+                area_.push_back(area);
+                power.push_back(double(luminance(le)) * area * (e.double_sided ? 2.0 : 1.0));
+            }
+        }
+        double total = 0.0;
+        for (double p : power) cdf_.push_back(total += p);
+        for (std::size_t i = 0; i < triangles_.size(); ++i) {
+            const double select = power[i] / total;
+            select_pdf_.push_back(static_cast<float>(select));
+            area_pdf_[triangles_[i].mesh][triangles_[i].triangle] = static_cast<float>(select / area_[i]);
+        }
+    }
+
+    bool empty() const { return triangles_.empty(); }
+    std::size_t size() const { return triangles_.size(); }
+
+    // Index of the triangle whose power interval holds u in [0, 1).
+    std::size_t pick(float u) const {
+        const double target = double(u) * cdf_.back();
+        const auto it = std::upper_bound(cdf_.begin(), cdf_.end(), target);
+        return std::min<std::size_t>(std::size_t(it - cdf_.begin()), triangles_.size() - 1);
+    }
+    const EmissiveTriangle& triangle(std::size_t i) const { return triangles_[i]; }
+    float area_pdf(std::size_t i) const { return select_pdf_[i] / area_[i]; }
+    // Probability density per unit area of light-sampling a point of this
+    // triangle (0 for a triangle that is not sampled).
+    float area_pdf(unsigned mesh, std::uint32_t triangle) const {
+        const std::vector<float>& pdf = area_pdf_[mesh];
+        return triangle < pdf.size() ? pdf[triangle] : 0.0f;
+    }
+
+private:
+    std::vector<EmissiveTriangle> triangles_;
+    std::vector<float> area_, select_pdf_;
+    std::vector<double> cdf_;
+    std::vector<std::vector<float>> area_pdf_;   // [mesh][triangle]
+};
+
+// ---------------------------------------------------------------------------
 // Paths.
 
 struct PathResult {
@@ -327,16 +417,20 @@ struct PathResult {
 
 class PathTracer {
 public:
-    PathTracer(const RayScene& rays, const std::vector<PunctualLight>& lights, const ReferenceOptions& o, float epsilon)
-        : rays_(rays), lights_(lights), options_(o), eps_(epsilon) {
+    PathTracer(const RayScene& rays, const EmitterSet& emitters, const std::vector<PunctualLight>& lights,
+               const ReferenceOptions& o, float epsilon)
+        : rays_(rays), emitters_(emitters), lights_(lights), options_(o), eps_(epsilon) {
         rtcInitIntersectContext(&ctx_);
     }
 
-    // Radiance arriving at `origin` along `dir`, from surfaces only (the
-    // punctual lights reach it only through what they light).
-    PathResult trace(glm::vec3 origin, glm::vec3 dir, Rng& rng) {
+    // Radiance arriving at `origin` (a surface point with unit normal
+    // `normal`, already moved off it), cosine-weighted over its hemisphere,
+    // along first direction `dir`, from surfaces only (the punctual lights
+    // reach it only through what they light).
+    PathResult trace(glm::vec3 origin, glm::vec3 normal, glm::vec3 dir, Rng& rng) {
         PathResult r;
         glm::vec3 throughput(1.0f);
+        r.radiance += emitter_sample(origin, normal, rng, r.rays);
         for (int bounce = 1; bounce <= options_.max_bounces; ++bounce) {
             RTCRayHit rh;
             set_ray(rh.ray, origin, dir, kInf);
@@ -353,41 +447,108 @@ public:
             const bool front = glm::dot(dir, ng) < 0.0f;
             if (bounce == 1) r.first_hit_back = !front;
             if (!front) ng = -ng;   // a wall's back side reflects like its front
-            if (front || m.material->double_sided) r.radiance += throughput * m.material->emission();
+            if (front || m.material->double_sided)
+                r.radiance += throughput * m.material->emission() *
+                              hit_weight(rh.hit.geomID, tri, normal, dir, ng, rh.ray.tfar);
 
             const std::uint32_t* ix = &m.mesh->indices[3 * std::size_t(tri)];
             const glm::vec3 p = (1.0f - u - v) * m.mesh->positions[ix[0]] + u * m.mesh->positions[ix[1]] +
                                 v * m.mesh->positions[ix[2]];
             const glm::vec3 albedo = glm::vec3(m.base_color(tri, u, v)) * (1.0f - m.material->metallic);
             const glm::vec3 q = p + ng * eps_;
-            // Next-event estimation: Lambertian reflection of each punctual light.
-            for (const PunctualLight& light : lights_) {
-                const LightSample s = sample_light(light, q);
-                const float c = glm::dot(ng, s.l);
-                if (c <= 0.0f || luminance(s.irradiance) <= 0.0f) continue;
-                RTCRay shadow;
-                set_ray(shadow, q, s.l, std::isinf(s.distance) ? kInf : s.distance * (1.0f - 1e-5f) - eps_);
-                if (!(shadow.tfar > 0.0f)) continue;
-                rtcOccluded1(rays_.get(), &ctx_, &shadow);
-                ++r.rays;
-                if (shadow.tfar >= 0.0f) r.radiance += throughput * albedo * glm::one_over_pi<float>() * s.irradiance * c;
-            }
+            if (albedo == glm::vec3(0.0f)) break;   // nothing reflected, nothing more to add
+            r.radiance += throughput * albedo * punctual_light(q, ng, r.rays);
+            // Emission reached from here is one more surface hit.
+            if (bounce < options_.max_bounces) r.radiance += throughput * albedo * emitter_sample(q, ng, rng, r.rays);
             // Continue: cosine sampling cancels cos / pi, leaving the albedo.
             throughput *= albedo;
             if (bounce >= options_.roulette_from) {
                 const float keep = std::min(std::max({throughput.r, throughput.g, throughput.b}), 0.95f);
                 if (!(keep > 0.0f) || rng.uniform() >= keep) break;
                 throughput /= keep;
-            } else if (throughput == glm::vec3(0.0f)) {
-                break;
             }
             origin = q;
+            normal = ng;
             dir = cosine_direction(ng, rng);
         }
         return r;
     }
 
+    // Rays from `origin` along `dir` that leave the scene (alpha masks let rays through).
+    bool escapes(glm::vec3 origin, glm::vec3 dir) {
+        RTCRay ray;
+        set_ray(ray, origin, dir, kInf);
+        rtcOccluded1(rays_.get(), &ctx_, &ray);
+        return ray.tfar >= 0.0f;
+    }
+
 private:
+    // Lambertian reflection of each punctual light at q / albedo, i.e. the
+    // irradiance / pi it gets from them.
+    glm::vec3 punctual_light(glm::vec3 q, glm::vec3 ng, std::size_t& rays) {
+        glm::vec3 sum(0.0f);
+        for (const PunctualLight& light : lights_) {
+            const LightSample s = sample_light(light, q);
+            const float c = glm::dot(ng, s.l);
+            if (c <= 0.0f || luminance(s.irradiance) <= 0.0f) continue;
+            if (visible(q, s.l, std::isinf(s.distance) ? kInf : s.distance, rays))
+                sum += glm::one_over_pi<float>() * s.irradiance * c;
+        }
+        return sum;
+    }
+
+    // Next-event estimation of the emitted radiance arriving at x, cosine-
+    // weighted (an estimate of the emitters' part of E / pi), MIS-weighted
+    // against the cosine-sampled direction finding the same point.
+    glm::vec3 emitter_sample(glm::vec3 x, glm::vec3 n, Rng& rng, std::size_t& rays) {
+        if (emitters_.empty()) return glm::vec3(0.0f);
+        const std::size_t k = emitters_.pick(rng.uniform());
+        const EmissiveTriangle& e = emitters_.triangle(k);
+        // A uniform point: (u, v) as Embree's barycentrics.
+        const float su = std::sqrt(rng.uniform()), w = rng.uniform();
+        const float u = su * (1.0f - w), v = su * w;
+        const glm::vec3 y = e.a + u * e.ab + v * e.ac;
+        const glm::vec3 to = y - x;
+        const float d2 = glm::dot(to, to);
+        if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+        const float d = std::sqrt(d2);
+        const glm::vec3 l = to / d;
+        const float cos_x = glm::dot(n, l);
+        float cos_y = -glm::dot(e.normal, l);
+        if (cos_x <= 0.0f || (cos_y <= 0.0f && !e.double_sided)) return glm::vec3(0.0f);
+        cos_y = std::abs(cos_y);
+        if (!(cos_y > 1e-7f)) return glm::vec3(0.0f);
+        const MeshData& m = rays_.mesh(e.mesh);
+        if (m.alpha_cutoff >= 0.0f && m.base_color(e.triangle, u, v).a < m.alpha_cutoff) return glm::vec3(0.0f);   // a hole
+        const float pdf_light = emitters_.area_pdf(k) * d2 / cos_y;
+        const float pdf_cosine = cos_x * glm::one_over_pi<float>();
+        if (!(pdf_light > 0.0f) || !std::isfinite(pdf_light) || !visible(x, l, d, rays)) return glm::vec3(0.0f);
+        return e.radiance * (pdf_cosine / pdf_light * power_heuristic(pdf_light, pdf_cosine));
+    }
+
+    // The MIS weight of emission found by the cosine-sampled direction `dir`
+    // from a point with normal `n`, hitting triangle (mesh, tri) with
+    // oriented normal ng at distance t.
+    float hit_weight(unsigned mesh, std::uint32_t tri, glm::vec3 n, glm::vec3 dir, glm::vec3 ng, float t) const {
+        const float area_pdf = emitters_.area_pdf(mesh, tri);
+        if (area_pdf == 0.0f) return 1.0f;
+        const float cos_y = std::abs(glm::dot(dir, ng));
+        const float pdf_light = cos_y > 0.0f ? area_pdf * t * t / cos_y : kInf;
+        const float pdf_cosine = std::max(glm::dot(n, dir), 0.0f) * glm::one_over_pi<float>();
+        if (!std::isfinite(pdf_light)) return 0.0f;   // grazing: light sampling would have found it, never
+        return power_heuristic(pdf_cosine, pdf_light);
+    }
+
+    // An occlusion ray from q towards l, stopping short of `distance`.
+    bool visible(glm::vec3 q, glm::vec3 l, float distance, std::size_t& rays) {
+        RTCRay shadow;
+        set_ray(shadow, q, l, std::isinf(distance) ? kInf : distance * (1.0f - 1e-5f) - eps_);
+        if (!(shadow.tfar > 0.0f)) return false;
+        rtcOccluded1(rays_.get(), &ctx_, &shadow);
+        ++rays;
+        return shadow.tfar >= 0.0f;
+    }
+
     static void set_ray(RTCRay& ray, glm::vec3 o, glm::vec3 d, float tfar) {
         ray.org_x = o.x; ray.org_y = o.y; ray.org_z = o.z;
         ray.dir_x = d.x; ray.dir_y = d.y; ray.dir_z = d.z;
@@ -400,17 +561,11 @@ private:
     }
 
     const RayScene& rays_;
+    const EmitterSet& emitters_;
     const std::vector<PunctualLight>& lights_;
     const ReferenceOptions& options_;
     float eps_;
     RTCIntersectContext ctx_;
-};
-
-struct TexelEstimate {
-    glm::vec3 mean{0.0f};
-    float std_error = 0.0f;
-    bool buried = false;
-    std::size_t rays = 0, dropped = 0;
 };
 
 // Where a texel's paths start: its surface point moved off the surface along
@@ -429,36 +584,131 @@ glm::vec3 sample_origin(const Scene& scene, const ReferenceTexel& t, float eps) 
     return p + t.normal * eps;
 }
 
-TexelEstimate estimate_texel(PathTracer& tracer, const ReferenceTexel& t, glm::vec3 origin, int spp, std::uint64_t seed,
-                             int resolution) {
-    Rng rng(mix64(seed), mix64(std::uint64_t(t.y) * std::uint64_t(resolution) + std::uint64_t(t.x)));
-    // Welford on luminance for the standard error; RGB summed in double.
-    glm::dvec3 sum(0.0);
-    double mean_y = 0.0, m2 = 0.0;
-    int n = 0, back = 0;
-    TexelEstimate e;
-    for (int s = 0; s < spp; ++s) {
-        const PathResult r = tracer.trace(origin, cosine_direction(t.normal, rng), rng);
-        e.rays += r.rays;
-        back += r.first_hit_back;
-        const glm::vec3 L = r.radiance;
-        if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
-            ++e.dropped;
-            continue;
-        }
-        sum += glm::dvec3(L);
-        ++n;
-        const double y = luminance(L), delta = y - mean_y;
-        mean_y += delta / n;
-        m2 += delta * (y - mean_y);
-    }
+// Ray origins move off the surface by a scene-relative epsilon: enough float
+// ulps at the scene's largest coordinates, far below any feature.
+float ray_epsilon(const Scene& scene) {
+    const Bounds b = scene.bounds();
+    const float extent = std::max({glm::length(b.extent()), std::abs(b.min.x), std::abs(b.min.y), std::abs(b.min.z),
+                                   std::abs(b.max.x), std::abs(b.max.y), std::abs(b.max.z)});
+    return std::max(5e-5f * extent, 1e-30f);
+}
+
+// Paths per batch: a k x k jittered grid of first directions (stratified:
+// a finer grid never adds variance), k as large as leaves at least 8
+// batches in the minimum count (fewer make the error bar itself too noisy:
+// with 4, 7 % of texels were off by more than 3 SE), at most 4.
+int batch_size(int spp) {
+    const int k = std::clamp(static_cast<int>(std::sqrt(spp / 8.0)), 1, 4);
+    return k * k;
+}
+
+// One texel's samples so far. The estimate is the mean of the batch means
+// (equal batch sizes), its standard error their spread: batches are
+// independent, paths within a batch are not (stratified).
+struct TexelSamples {
+    Rng rng{0, 0};
+    glm::dvec3 sum{0.0};         // RGB over finite paths
+    std::size_t finite = 0, paths = 0, back = 0, rays = 0, dropped = 0;
+    int batches = 0;
+    double batch_mean_y = 0.0, batch_m2 = 0.0;   // Welford over batch mean luminances
+
+    glm::vec3 mean() const { return finite ? glm::vec3(sum / double(finite)) : glm::vec3(0.0f); }
+    double luminance_mean() const { return batch_mean_y; }
+    double std_error() const { return batches > 1 ? std::sqrt(batch_m2 / (batches - 1) / batches) : 0.0; }
     // Most first hits on back faces: the point lies inside or behind geometry
     // (a floor under a block), which the client never sees; the cone tracer's
     // "buried" flag leaves such texels to dilation.
-    e.buried = 2 * back > spp;
-    if (n > 0) e.mean = glm::vec3(sum / double(n));
-    if (n > 1) e.std_error = static_cast<float>(std::sqrt(m2 / (n - 1) / n));
-    return e;
+    bool buried() const { return 2 * back > paths; }
+};
+
+struct TexelJob {
+    const ReferenceTexel* texel;
+    glm::vec3 origin;
+};
+
+void add_batch(PathTracer& tracer, const TexelJob& job, int strata_per_axis, TexelSamples& s) {
+    glm::dvec3 batch(0.0);
+    std::size_t finite = 0;
+    for (int i = 0; i < strata_per_axis; ++i)
+        for (int j = 0; j < strata_per_axis; ++j) {
+            const float u1 = (i + s.rng.uniform()) / strata_per_axis, u2 = (j + s.rng.uniform()) / strata_per_axis;
+            const PathResult r = tracer.trace(job.origin, job.texel->normal,
+                                              cosine_direction(job.texel->normal, u1, u2), s.rng);
+            s.rays += r.rays;
+            s.back += r.first_hit_back;
+            ++s.paths;
+            const glm::vec3 L = r.radiance;
+            if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
+                ++s.dropped;
+                continue;
+            }
+            batch += glm::dvec3(L);
+            ++finite;
+        }
+    s.sum += batch;
+    s.finite += finite;
+    const glm::dvec3 m = finite ? batch / double(finite) : glm::dvec3(0.0);
+    const double y = 0.2126 * m.r + 0.7152 * m.g + 0.0722 * m.b;
+    ++s.batches;
+    const double delta = y - s.batch_mean_y;
+    s.batch_mean_y += delta / s.batches;
+    s.batch_m2 += delta * (y - s.batch_mean_y);
+}
+
+// Runs fn(state, i) for i in [0, count) on `threads` workers, each with its
+// own state from make_state(), handing out chunks of `chunk` from an atomic
+// counter; reports the fraction done to `progress` from the calling thread.
+template <class MakeState, class Fn>
+void parallel_for(std::size_t count, std::size_t chunk, int threads, const std::string& stage,
+                  const std::function<void(const std::string&, float)>& progress, MakeState make_state, Fn fn) {
+    std::atomic<std::size_t> next{0}, done{0};
+    auto worker = [&] {
+        auto state = make_state();
+        for (std::size_t begin; (begin = next.fetch_add(chunk)) < count;) {
+            const std::size_t end = std::min(count, begin + chunk);
+            for (std::size_t i = begin; i < end; ++i) fn(state, i);
+            done += end - begin;
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    if (progress) {
+        while (done.load() < count) {
+            progress(stage, float(done.load()) / float(std::max<std::size_t>(count, 1)));
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+    }
+    for (std::thread& t : pool) t.join();
+    if (progress) progress(stage, 1.0f);
+}
+
+int thread_count(int requested) {
+    const int threads = requested > 0 ? requested : static_cast<int>(std::thread::hardware_concurrency());
+    return std::max(1, threads);
+}
+
+// A fixed set of cosine-distributed directions (a Fibonacci lattice on the
+// unit square) for the exterior test: the same for every texel.
+constexpr int kEscapeRays = 32;
+
+std::uint8_t surface_class(PathTracer& tracer, const ReferenceTexel& t, glm::vec3 origin) {
+    const std::uint8_t orientation = t.normal.y > 0.7f ? kSurfaceUp : t.normal.y < -0.7f ? kSurfaceDown : kSurfaceVertical;
+    int escaped = 0;
+    for (int i = 0; i < kEscapeRays; ++i) {
+        const float u1 = (i + 0.5f) / kEscapeRays, u2 = std::fmod(i * 0.6180339887f, 1.0f);
+        escaped += tracer.escapes(origin, cosine_direction(t.normal, u1, u2));
+    }
+    return orientation | (2 * escaped > kEscapeRays ? kSurfaceExterior : kSurfaceInterior);
+}
+
+std::vector<std::uint8_t> classify_texels(const std::vector<TexelJob>& jobs, int resolution, int threads,
+                                          const std::function<PathTracer()>& make_tracer) {
+    std::vector<std::uint8_t> classes(std::size_t(resolution) * resolution, 0);
+    parallel_for(jobs.size(), 256, threads, "classes", nullptr, make_tracer, [&](PathTracer& tracer, std::size_t i) {
+        const ReferenceTexel& t = *jobs[i].texel;
+        classes[std::size_t(t.y) * resolution + t.x] = surface_class(tracer, t, jobs[i].origin);
+    });
+    return classes;
 }
 
 }  // namespace
@@ -530,11 +780,133 @@ std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution)
     return out;
 }
 
+namespace {
+
+void check_options(const ReferenceOptions& o) {
+    if (o.spp < 1) throw std::runtime_error(cat("reference tracer: spp must be at least 1 (got ", o.spp, ")"));
+    if (o.max_bounces < 1)
+        throw std::runtime_error(cat("reference tracer: max bounces must be at least 1 (got ", o.max_bounces, ")"));
+    if (o.roulette_from < 1) throw std::runtime_error("reference tracer: roulette must start at bounce 1 or later");
+    if (!(o.target_rel_se >= 0.0) || !std::isfinite(o.target_rel_se))
+        throw std::runtime_error(cat("reference tracer: target relative SE must be >= 0 (got ", o.target_rel_se, ")"));
+    if (o.max_spp != 0 && o.max_spp < o.spp)
+        throw std::runtime_error(cat("reference tracer: max spp ", o.max_spp, " is below spp ", o.spp));
+}
+
+std::vector<TexelJob> texel_jobs(const Scene& scene, const std::vector<ReferenceTexel>& texels, float eps) {
+    std::vector<TexelJob> jobs;
+    jobs.reserve(texels.size());
+    for (const ReferenceTexel& t : texels) jobs.push_back({&t, sample_origin(scene, t, eps)});
+    return jobs;
+}
+
+// A texel is done when its standard error is within the target, relative
+// to its luminance or the floor (dark texels would never get there).
+bool converged(const TexelSamples& s, double floor, double target) {
+    return s.batches > 1 && s.std_error() <= target * std::max(s.luminance_mean(), floor);
+}
+
+double mean_unburied_luminance(const std::vector<TexelSamples>& samples) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (const TexelSamples& s : samples)
+        if (!s.buried()) {
+            sum += luminance(s.mean());
+            ++n;
+        }
+    return n ? sum / double(n) : 0.0;
+}
+
+// What both passes over the texels need.
+struct Sampling {
+    const std::vector<TexelJob>& jobs;
+    const ReferenceOptions& options;
+    int batch = 1, max_spp = 1, threads = 1;
+    const std::function<PathTracer()>& make_tracer;
+    int per_axis() const { return static_cast<int>(std::lround(std::sqrt(batch))); }
+};
+
+// Every texel gets the minimum count, in whole batches, from its own random
+// stream (so the schedule does not change the result).
+std::vector<TexelSamples> pilot_pass(const Sampling& s, int resolution) {
+    const int min_batches = (s.options.spp + s.batch - 1) / s.batch;
+    std::vector<TexelSamples> samples(s.jobs.size());
+    parallel_for(s.jobs.size(), 64, s.threads, "trace", s.options.progress, s.make_tracer,
+                 [&](PathTracer& tracer, std::size_t i) {
+                     const ReferenceTexel& t = *s.jobs[i].texel;
+                     samples[i].rng = Rng(mix64(s.options.seed),
+                                          mix64(std::uint64_t(t.y) * std::uint64_t(resolution) + std::uint64_t(t.x)));
+                     for (int b = 0; b < min_batches; ++b) add_batch(tracer, s.jobs[i], s.per_axis(), samples[i]);
+                 });
+    return samples;
+}
+
+// Adaptive: more batches for each texel until it meets the target or the
+// next batch would pass the cap. The pilot's mean sets the floor.
+void converge_pass(const Sampling& s, std::vector<TexelSamples>& samples) {
+    const double floor = std::max(0.01 * mean_unburied_luminance(samples), 1e-30), target = s.options.target_rel_se;
+    std::vector<std::size_t> open;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+        if (!samples[i].buried() && !converged(samples[i], floor, target)) open.push_back(i);
+    parallel_for(open.size(), 4, s.threads, "converge", s.options.progress, s.make_tracer,
+                 [&](PathTracer& tracer, std::size_t j) {
+                     TexelSamples& texel = samples[open[j]];
+                     while (!converged(texel, floor, target) && texel.paths + std::size_t(s.batch) <= std::size_t(s.max_spp))
+                         add_batch(tracer, s.jobs[open[j]], s.per_axis(), texel);
+                 });
+}
+
+void fill_result(const std::vector<ReferenceTexel>& texels, const std::vector<TexelSamples>& samples, ReferenceResult& result) {
+    const int n = result.lightmap.width;
+    ReferenceStats& st = result.stats;
+    double sum_y = 0.0, sum_se = 0.0, sum_se2 = 0.0, sum_spp = 0.0;
+    st.spp_min = std::numeric_limits<int>::max();
+    for (std::size_t i = 0; i < texels.size(); ++i) {
+        const ReferenceTexel& t = texels[i];
+        const TexelSamples& s = samples[i];
+        st.rays += s.rays;
+        st.paths += s.paths;
+        st.non_finite_samples += s.dropped;
+        if (s.buried()) {
+            ++st.buried_texels;
+            continue;
+        }
+        const glm::vec3 mean = s.mean();
+        const double se = s.std_error();
+        float* px = result.lightmap.at(t.x, t.y);
+        px[0] = mean.r;
+        px[1] = mean.g;
+        px[2] = mean.b;
+        px[3] = static_cast<float>(se);
+        result.valid[std::size_t(t.y) * n + t.x] = 1;
+        ++st.valid_texels;
+        sum_y += luminance(mean);
+        sum_se += se;
+        sum_se2 += se * se;
+        sum_spp += double(s.paths);
+        st.spp_min = std::min(st.spp_min, int(s.paths));
+        st.spp_max = std::max(st.spp_max, int(s.paths));
+    }
+    if (!st.valid_texels) {
+        st.spp_min = 0;
+        return;
+    }
+    const double count = double(st.valid_texels);
+    st.spp_mean = sum_spp / count;
+    st.mean_luminance = sum_y / count;
+    st.mean_std_error = sum_se / count;
+    st.rms_std_error_over_mean = st.mean_luminance > 0.0 ? std::sqrt(sum_se2 / count) / st.mean_luminance : 0.0;
+    const double floor = std::max(0.01 * st.mean_luminance, 1e-30);
+    double rel = 0.0;
+    for (const TexelSamples& s : samples)
+        if (!s.buried()) rel += s.std_error() / std::max<double>(luminance(s.mean()), floor);
+    st.mean_relative_std_error = rel / count;
+}
+
+}  // namespace
+
 ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& options) {
-    if (options.spp < 1) throw std::runtime_error(cat("reference tracer: spp must be at least 1 (got ", options.spp, ")"));
-    if (options.max_bounces < 1)
-        throw std::runtime_error(cat("reference tracer: max bounces must be at least 1 (got ", options.max_bounces, ")"));
-    if (options.roulette_from < 1) throw std::runtime_error("reference tracer: roulette must start at bounce 1 or later");
+    check_options(options);
     const auto start = std::chrono::steady_clock::now();
     const int n = options.lightmap;
     const std::vector<ReferenceTexel> texels = reference_texels(scene, n);
@@ -547,84 +919,42 @@ ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& opti
     ReferenceStats& st = result.stats;
     st.lightmap = n;
     st.spp = options.spp;
+    st.max_spp = options.max_spp > 0 ? options.max_spp : options.spp;
+    st.target_rel_se = options.target_rel_se;
     st.max_bounces = options.max_bounces;
     st.seed = options.seed;
     st.surface_texels = texels.size();
 
     const RayScene rays(scene);
+    const EmitterSet emitters(scene, rays);
+    st.emissive_triangles = emitters.size();
     std::vector<PunctualLight> lights;
     for (const Light& l : scene.lights) lights.push_back(prepare_light(l));
-    // Ray origins move off the surface by a scene-relative epsilon: enough
-    // float ulps at the scene's largest coordinates, far below any feature.
-    const Bounds b = scene.bounds();
-    const float extent = std::max({glm::length(b.extent()), std::abs(b.min.x), std::abs(b.min.y), std::abs(b.min.z),
-                                   std::abs(b.max.x), std::abs(b.max.y), std::abs(b.max.z)});
-    const float eps = std::max(5e-5f * extent, 1e-30f);
+    const float eps = ray_epsilon(scene);
+    const std::vector<TexelJob> jobs = texel_jobs(scene, texels, eps);
+    st.threads = thread_count(options.threads);
+    const std::function<PathTracer()> make_tracer = [&] { return PathTracer(rays, emitters, lights, options, eps); };
 
-    // Rows of texels, handed out dynamically; each texel has its own random
-    // stream, so the schedule does not change the result.
-    std::vector<std::size_t> row_begin(std::size_t(n) + 1, 0);
-    for (const ReferenceTexel& t : texels) ++row_begin[std::size_t(t.y) + 1];
-    for (int y = 0; y < n; ++y) row_begin[y + 1] += row_begin[y];   // texels are sorted by row already
-    int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-    threads = std::clamp(threads, 1, std::max(1, n));
-    st.threads = threads;
-    std::vector<TexelEstimate> estimate(texels.size());
-    std::atomic<int> next_row{0};
-    std::atomic<std::size_t> texels_done{0};
-    auto worker = [&] {
-        PathTracer tracer(rays, lights, options, eps);
-        for (int y; (y = next_row.fetch_add(1)) < n;) {
-            for (std::size_t i = row_begin[y]; i < row_begin[y + 1]; ++i)
-                estimate[i] = estimate_texel(tracer, texels[i], sample_origin(scene, texels[i], eps), options.spp,
-                                             options.seed, n);
-            texels_done += row_begin[y + 1] - row_begin[y];
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    if (options.progress) {
-        while (texels_done.load() < texels.size()) {
-            options.progress("trace", float(texels_done.load()) / float(std::max<std::size_t>(texels.size(), 1)));
-            std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        }
-    }
-    for (std::thread& t : pool) t.join();
-    if (options.progress) options.progress("trace", 1.0f);
-
-    double sum_y = 0.0, sum_se = 0.0;
-    for (std::size_t i = 0; i < texels.size(); ++i) {
-        const ReferenceTexel& t = texels[i];
-        const TexelEstimate& e = estimate[i];
-        st.rays += e.rays;
-        st.non_finite_samples += e.dropped;
-        if (e.buried) {
-            ++st.buried_texels;
-            continue;
-        }
-        float* px = result.lightmap.at(t.x, t.y);
-        px[0] = e.mean.r;
-        px[1] = e.mean.g;
-        px[2] = e.mean.b;
-        px[3] = e.std_error;
-        result.valid[std::size_t(t.y) * n + t.x] = 1;
-        ++st.valid_texels;
-        sum_y += luminance(e.mean);
-        sum_se += e.std_error;
-    }
-    st.paths = texels.size() * std::size_t(options.spp);
-    if (st.valid_texels) {
-        st.mean_luminance = sum_y / double(st.valid_texels);
-        st.mean_std_error = sum_se / double(st.valid_texels);
-        const double floor = std::max(0.01 * st.mean_luminance, 1e-30);
-        double rel = 0.0;
-        for (std::size_t i = 0; i < texels.size(); ++i)
-            if (!estimate[i].buried) rel += estimate[i].std_error / std::max<double>(luminance(estimate[i].mean), floor);
-        st.mean_relative_std_error = rel / double(st.valid_texels);
-    }
+    st.batch_size = batch_size(options.spp);
+    const Sampling sampling{jobs, options, st.batch_size, st.max_spp, st.threads, make_tracer};
+    std::vector<TexelSamples> samples = pilot_pass(sampling, n);
+    if (options.target_rel_se > 0.0 && st.max_spp > options.spp) converge_pass(sampling, samples);
+    fill_result(texels, samples, result);
+    result.classes = classify_texels(jobs, n, st.threads, make_tracer);
     if (st.non_finite_samples) log_warn("reference tracer: dropped ", st.non_finite_samples, " non-finite path samples");
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
+}
+
+std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int resolution) {
+    const std::vector<ReferenceTexel> texels = reference_texels(scene, resolution);
+    const RayScene rays(scene);
+    const EmitterSet emitters(scene, rays);
+    const std::vector<PunctualLight> no_lights;
+    const ReferenceOptions options;
+    const float eps = ray_epsilon(scene);
+    return classify_texels(texel_jobs(scene, texels, eps), resolution, thread_count(0),
+                           [&] { return PathTracer(rays, emitters, no_lights, options, eps); });
 }
 
 std::vector<std::uint8_t> reference_mask(const FloatImage& reference) {

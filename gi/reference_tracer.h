@@ -9,12 +9,16 @@
 // punctual lights' own direct light at the texel is the client's job and is
 // left out, as in shaders/inject_light.comp + shaders/gi/cone_trace.glsl.
 //
-// Per texel: `spp` paths from the texel's surface point, cosine-weighted
-// directions (so each path's radiance is an unbiased estimate of E / pi),
-// next-event estimation to the punctual lights at every hit (evaluated as
-// shaders/common/punctual_light.glsl does), Lambertian surfaces with the
-// base colour (texture included) times (1 - metallic), Russian roulette from
-// bounce 3 on. Deterministic for a seed, whatever the thread count.
+// Per texel: paths from the texel's surface point, cosine-weighted directions
+// (stratified within each batch of paths), next-event estimation at the texel
+// and at every hit: to the punctual lights (evaluated as
+// shaders/common/punctual_light.glsl does) and to the emissive triangles
+// (chosen by power, combined with the cosine-sampled hits by the power
+// heuristic), Lambertian surfaces with the base colour (texture included)
+// times (1 - metallic), Russian roulette from bounce 3 on. The standard error
+// comes from the spread of independent batch means; with a target relative
+// SE, texels take more batches until they reach it or the cap.
+// Deterministic for a seed, whatever the thread count.
 #pragma once
 
 #include "engine/image_io.h"
@@ -29,12 +33,16 @@ namespace lc {
 
 struct ReferenceOptions {
     int lightmap = 1024;          // texels per edge: the resolution the scene's uv1 was atlased for
-    int spp = 64;                 // paths per texel
+    int spp = 64;                 // paths per texel: the fixed count, or the minimum with a target
+    int max_spp = 0;              // with a target: the cap per texel (0 = spp, i.e. no adaptive samples)
+    // > 0: a texel takes more batches until SE / max(Y, floor) <= this, with
+    // floor = 1 % of the mean luminance after the first `spp` paths per texel.
+    double target_rel_se = 0.0;
     int max_bounces = 16;         // surface hits per path after the texel (1 = what a 1-bounce VCT bake holds)
     int roulette_from = 3;        // Russian roulette after this many bounces
     std::uint64_t seed = 1;
     int threads = 0;              // 0 = std::thread::hardware_concurrency()
-    // Called from the calling thread with ("trace", fraction done); may be empty.
+    // Called from the calling thread with ("trace" or, adaptive, "converge", fraction done); may be empty.
     std::function<void(const std::string&, float)> progress;
 };
 
@@ -51,8 +59,14 @@ struct ReferenceTexel {
 };
 
 struct ReferenceStats {
-    int lightmap = 0, spp = 0, max_bounces = 0, threads = 0;
+    int lightmap = 0, spp = 0, max_spp = 0, max_bounces = 0, threads = 0;
+    double target_rel_se = 0.0;
     std::uint64_t seed = 0;
+    int batch_size = 0;               // paths per batch: a stratified set of first directions
+    std::size_t emissive_triangles = 0;   // sampled by next-event estimation
+    // Paths per valid texel (with a target they differ).
+    int spp_min = 0, spp_max = 0;
+    double spp_mean = 0.0;
     std::size_t surface_texels = 0;   // texels the TSG would mark valid (centre + edge)
     std::size_t buried_texels = 0;    // of those, left out: most first hits were back faces
     std::size_t valid_texels = 0;     // surface - buried: where the reference holds a value
@@ -65,6 +79,8 @@ struct ReferenceStats {
     // Mean over valid texels of std_error / max(luminance, 1 % of the mean
     // luminance): the floor keeps dark texels from dominating.
     double mean_relative_std_error = 0.0;
+    // sqrt(mean SE^2) / mean luminance: the noise that enters an RMSE against it.
+    double rms_std_error_over_mean = 0.0;
     double mean_luminance = 0.0;
 };
 
@@ -74,6 +90,7 @@ struct ReferenceResult {
     // (no surface, or buried). Rows in TEXCOORD_1 order like the VCT lightmap.
     FloatImage lightmap;
     std::vector<std::uint8_t> valid;  // width * height, 1 where the reference holds a value
+    std::vector<std::uint8_t> classes;   // width * height, SurfaceClass bits (gi/lightmap_error.h), 0 = no surface
     ReferenceStats stats;
 };
 
@@ -88,6 +105,13 @@ std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution)
 // throws std::runtime_error on bad options, a scene without uv1, or an
 // Embree error.
 ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& options);
+
+// Per texel (width * height = resolution^2), the SurfaceClass bits of
+// gi/lightmap_error.h for every surface texel, 0 elsewhere: up / down /
+// vertical from the texel's normal, exterior when more than half of a fixed
+// set of cosine-distributed rays from its point leave the scene, else
+// interior. The scene must be atlased.
+std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int resolution);
 
 // The validity mask a reference EXR carries in A (A >= 0 where valid).
 std::vector<std::uint8_t> reference_mask(const FloatImage& reference);

@@ -19,6 +19,7 @@ const char* to_string(Strategy s) {
 UpdateScheduler::UpdateScheduler(SchedulerOptions options) : options_(options) {
     if (options.lightmap < 1 || options.fill_rows_per_frame < 1)
         throw std::invalid_argument("scheduler: lightmap and fill budget must be positive");
+    if (options.bounce_rounds < 0) throw std::invalid_argument("scheduler: bounce rounds must be >= 0");
 }
 
 FramePlan UpdateScheduler::plan(const FrameEvents& e) {
@@ -26,6 +27,7 @@ FramePlan UpdateScheduler::plan(const FrameEvents& e) {
     if (e.scene_loaded || !loaded_) {
         loaded_ = true;
         fill_remaining_ = 0;
+        rounds_left_ = 0;   // a Full frame computes every bounce at once
         p.strategy = Strategy::Full;
         p.reinject = true;
         p.trace_all = true;
@@ -42,7 +44,16 @@ FramePlan UpdateScheduler::plan(const FrameEvents& e) {
         p.stale_all = true;
         fill_cursor_ = 0;
         fill_remaining_ = options_.lightmap;
+        rounds_left_ = options_.bounce_rounds;
         return p;
+    }
+    if (fill_remaining_ == 0 && rounds_left_ > 0) {
+        // The lightmap is complete for this many bounces: feed it back.
+        --rounds_left_;
+        p.bounce_feedback = true;
+        p.stale_all = true;
+        fill_cursor_ = 0;
+        fill_remaining_ = options_.lightmap;
     }
     if (fill_remaining_ > 0) {
         p.strategy = Strategy::Fill;

@@ -9,6 +9,13 @@
 //   lights still, stale left  -> Fill: the stale texels of the next rows of the
 //                                lightmap (a per-frame budget), plus specular of
 //                                visible texels when the camera moved
+//   fill done, bounces left   -> Fill with bounce_feedback: the complete
+//                                lightmap's reflected light goes back into the
+//                                voxels (one more bounce), every texel becomes
+//                                stale and the fill starts over; so a light
+//                                change shows its first bounce at once and
+//                                settles to `bounce_rounds` more, each spread
+//                                over frames like the fill
 //   nothing changed           -> Idle: no GI work at all
 #pragma once
 
@@ -35,11 +42,13 @@ struct FramePlan {
     bool stale_all = false;         // every diffuse becomes stale before this frame's work
     int fill_row_begin = 0;         // stale texels in rows [begin, end) get diffuse
     int fill_row_end = 0;
+    bool bounce_feedback = false;   // first splat the whole lightmap into the voxels and re-inject
 };
 
 struct SchedulerOptions {
     int lightmap = 1024;            // rows of the lightmap
     int fill_rows_per_frame = 64;   // the fill budget: rows scanned for stale texels per frame
+    int bounce_rounds = 0;          // bounces added after a light change by feedback (BakeOptions::bounces - 1)
 };
 
 class UpdateScheduler {
@@ -49,14 +58,15 @@ public:
     FramePlan plan(const FrameEvents& events);
 
     // True while stale texels may remain (a light changed and the fill has not
-    // swept the whole lightmap since).
-    bool filling() const { return fill_remaining_ > 0; }
+    // swept the whole lightmap since) or bounces are still being fed back.
+    bool filling() const { return fill_remaining_ > 0 || rounds_left_ > 0; }
 
 private:
     SchedulerOptions options_;
     bool loaded_ = false;
     int fill_cursor_ = 0;      // next row the fill visits
     int fill_remaining_ = 0;   // rows the fill still has to visit
+    int rounds_left_ = 0;      // feedback bounces still to run after the current fill
 };
 
 }  // namespace lc

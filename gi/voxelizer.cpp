@@ -15,7 +15,7 @@ Texture make_volume(GLenum format, int resolution) {
     return t;
 }
 
-constexpr GLuint kAccumStride = 10;   // shaders/gi/voxel_accum.glsl
+constexpr GLuint kAccumStride = 13;   // shaders/gi/voxel_accum.glsl
 
 }  // namespace
 
@@ -35,7 +35,7 @@ Voxelizer::Voxelizer(const VoxelGrid& grid)
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, grid.resolution);
 }
 
-void Voxelizer::run(const GpuScene& scene, StageTimer* timer) {
+void Voxelizer::run(const GpuScene& scene, StageTimer* timer, const std::vector<std::uint8_t>& analytic_emitters) {
     StageScope stage(timer, "voxelize");
     ScopedGlState saved;
     const GLuint zero = 0;
@@ -55,6 +55,8 @@ void Voxelizer::run(const GpuScene& scene, StageTimer* timer) {
     const Scene& s = scene.scene();
     for (const GpuDraw& d : scene.draws()) {
         scene.bind_material(raster_, s.materials[d.material]);
+        const auto m = static_cast<std::size_t>(d.material);
+        if (m < analytic_emitters.size() && analytic_emitters[m]) raster_.set("u_emission", glm::vec3(0.0f));
         scene.draw(d);
     }
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

@@ -10,13 +10,20 @@
 #include "engine/stage_timer.h"
 #include "gi/voxel_grid.h"
 
+#include <cstdint>
+#include <vector>
+
 namespace lc {
 
 class Voxelizer {
 public:
     explicit Voxelizer(const VoxelGrid& grid);
 
-    void run(const GpuScene& scene, StageTimer* timer = nullptr);
+    // `analytic_emitters` (per material, may be empty): 1 where the emission
+    // is lit analytically (gi/area_light_set.h) and so left out here, albedo
+    // kept, or the cones would see it a second time.
+    void run(const GpuScene& scene, StageTimer* timer = nullptr,
+             const std::vector<std::uint8_t>& analytic_emitters = {});
 
     const VoxelGrid& grid() const { return grid_; }
     GLuint albedo_opacity() const { return albedo_opacity_.id(); }   // RGBA8

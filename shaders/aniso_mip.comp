@@ -3,10 +3,15 @@
 // back (the child a cone enters first hides the one behind it), then the
 // four composited pairs are averaged. A cone coming from one side of a wall
 // then sees that side, not the mean of both: this is what keeps light from
-// leaking through walls at coarse levels.
+// leaking through walls at coarse levels. Built from the base level, each
+// voxel shows a travel direction the side of its surface facing it (front or
+// back radiance, see inject_light.comp), so a thin wall lit on one side is
+// dark when seen from the other.
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
 layout(binding = 10) uniform sampler3D u_src[6];   // previous level per direction (all = the base at level 1)
+layout(binding = 16) uniform sampler3D u_base_back;   // the base's back-side radiance
+layout(binding = 17) uniform sampler3D u_side_axis;   // the voxels' side axes (xyz)
 layout(rgba16f, binding = 0) uniform writeonly image3D u_dst_px;
 layout(rgba16f, binding = 1) uniform writeonly image3D u_dst_nx;
 layout(rgba16f, binding = 2) uniform writeonly image3D u_dst_py;
@@ -16,6 +21,25 @@ layout(rgba16f, binding = 5) uniform writeonly image3D u_dst_nz;
 
 uniform int u_size;        // output voxels per edge
 uniform int u_src_level;   // level to read in u_src
+uniform int u_from_base;   // 1: u_src is the base level (front side), pick a side per voxel
+
+#include "gi/voxel_sides.glsl"
+
+const vec3 LC_TRAVEL[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1));
+
+// One child voxel as a cone travelling along direction `dir` sees it.
+vec4 child(int dir, ivec3 v) {
+    if (u_from_base == 1) {
+        vec4 front = texelFetch(u_src[0], v, 0);
+        return lc_facing_side(front, texelFetch(u_base_back, v, 0).rgb, texelFetch(u_side_axis, v, 0), LC_TRAVEL[dir]);
+    }
+    if (dir == 0) return texelFetch(u_src[0], v, u_src_level);
+    if (dir == 1) return texelFetch(u_src[1], v, u_src_level);
+    if (dir == 2) return texelFetch(u_src[2], v, u_src_level);
+    if (dir == 3) return texelFetch(u_src[3], v, u_src_level);
+    if (dir == 4) return texelFetch(u_src[4], v, u_src_level);
+    return texelFetch(u_src[5], v, u_src_level);
+}
 
 vec4 over(vec4 front, vec4 back) {
     return vec4(front.rgb + (1.0 - front.a) * back.rgb, front.a + (1.0 - front.a) * back.a);
@@ -32,13 +56,7 @@ vec4 reduce(int dir, ivec3 base, int axis, bool positive) {
             lo[u] += a; lo[v] += b;
             hi = lo;
             hi[axis] += 1;
-            vec4 c0, c1;
-            if (dir == 0) { c0 = texelFetch(u_src[0], lo, u_src_level); c1 = texelFetch(u_src[0], hi, u_src_level); }
-            else if (dir == 1) { c0 = texelFetch(u_src[1], lo, u_src_level); c1 = texelFetch(u_src[1], hi, u_src_level); }
-            else if (dir == 2) { c0 = texelFetch(u_src[2], lo, u_src_level); c1 = texelFetch(u_src[2], hi, u_src_level); }
-            else if (dir == 3) { c0 = texelFetch(u_src[3], lo, u_src_level); c1 = texelFetch(u_src[3], hi, u_src_level); }
-            else if (dir == 4) { c0 = texelFetch(u_src[4], lo, u_src_level); c1 = texelFetch(u_src[4], hi, u_src_level); }
-            else { c0 = texelFetch(u_src[5], lo, u_src_level); c1 = texelFetch(u_src[5], hi, u_src_level); }
+            vec4 c0 = child(dir, lo), c1 = child(dir, hi);
             sum += positive ? over(c0, c1) : over(c1, c0);
         }
     return sum * 0.25;

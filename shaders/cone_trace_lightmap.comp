@@ -1,9 +1,12 @@
 // Cone tracing into the lightmap, one invocation per listed texel: RGB the
-// diffuse irradiance / pi (u_parts bit 1), A the specular luminance along the
+// diffuse irradiance / pi (u_parts bit 1: the cones plus the analytic light
+// of the emissive surfaces, gi/area_light.glsl), A the specular luminance along the
 // reflected view vector of u_camera_position (bit 2). Texels whose cones all
 // start inside geometry are flagged as buried (behind a wall or under an
 // object) so dilation replaces them.
+#include "common/brdf.glsl"
 #include "gi/cone_trace.glsl"
+#include "gi/area_light.glsl"
 
 layout(local_size_x = 64) in;
 
@@ -32,7 +35,7 @@ void main() {
     vec4 value = imageLoad(u_lightmap, t);
     if ((parts & 1) != 0) {
         float buried;
-        value.rgb = lc_trace_diffuse(p, n, buried);
+        value.rgb = lc_trace_diffuse(p, n, buried) + lc_area_irradiance(p, n) / LC_PI;
         imageStore(u_buried, t, vec4(buried > 0.9 ? 1.0 : 0.0));
         imageStore(u_stale, t, uvec4(0u));
     }

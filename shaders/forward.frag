@@ -1,6 +1,7 @@
 // Forward shading: direct light from every punctual light with its shadow
 // map and the shared BRDF, emission, and indirect light by LC_GI_MODE:
-//   0 none, 1 the lightmap (TEXCOORD_1), 2 cone tracing per pixel (screen-vct).
+//   0 none, 1 the lightmap (TEXCOORD_1), 2 cone tracing per pixel (screen-vct)
+//   plus the emissive surfaces' analytic light, as the lightmap holds it.
 // Output is linear HDR radiance, or one AOV (u_output).
 #include "common/brdf.glsl"
 #include "common/punctual_light.glsl"
@@ -24,6 +25,7 @@ layout(std140, binding = 0) uniform LightBlock {
 layout(binding = 3) uniform sampler2D u_lightmap;
 #elif LC_GI_MODE == 2
 #include "gi/cone_trace.glsl"
+#include "gi/area_light.glsl"
 #endif
 
 in vec3 v_world;
@@ -63,6 +65,7 @@ void main() {
     gi = texture(u_lightmap, v_uv1);
 #elif LC_GI_MODE == 2
     gi = lc_trace_texel_gi(v_world, n, v, u_roughness);
+    gi.rgb += lc_area_irradiance(v_world, n) / LC_PI;   // what the lightmap adds per texel
 #endif
     vec3 indirect = lc_indirect(base.rgb, u_metallic, n, v, gi);
 

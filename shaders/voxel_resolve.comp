@@ -1,5 +1,11 @@
 // Turns the voxelizer's integer sums into the voxel volumes: albedo with
 // opacity, normal, emission. An empty voxel is fully transparent.
+//
+// The normal volume's xyz is the voxel's *side axis*: the mean normal, or,
+// where opposite faces cancel it (a wall thinner than a voxel, w < 0.3), the
+// mean folded normal, i.e. the wall's axis. Light injection keeps one
+// radiance per side of that axis, so a thin wall lit on one side stays dark
+// on the other.
 #include "gi/voxel_accum.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
@@ -26,6 +32,12 @@ void main() {
     imageStore(u_albedo_opacity, v, vec4(albedo, 1.0));
     // w: length of the mean normal; near 0 where opposite faces share a voxel.
     float len = length(normal);
-    imageStore(u_normal, v, vec4(len > 1e-4 ? normal / len : vec3(0.0), len));
+    vec3 axis = normal;
+    if (len < 0.3) {
+        vec3 folded = vec3(int(u_accum[i + 10u]), int(u_accum[i + 11u]), int(u_accum[i + 12u]));
+        if (length(folded) > 1e-4) axis = folded;
+    }
+    float axis_len = length(axis);
+    imageStore(u_normal, v, vec4(axis_len > 1e-4 ? axis / axis_len : vec3(0.0), len));
     imageStore(u_emission, v, vec4(emission, 0.0));
 }

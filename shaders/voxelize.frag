@@ -35,6 +35,9 @@ void main() {
     ivec2 xy = ivec2(floor(centre));
     uvec3 albedo = uvec3(clamp(base.rgb, 0.0, 1.0) * 255.0 + 0.5);
     ivec3 normal = ivec3(round(f_normal * 127.0));
+    vec3 a = abs(f_normal);
+    float largest = a.x >= a.y && a.x >= a.z ? f_normal.x : (a.y >= a.z ? f_normal.y : f_normal.z);
+    ivec3 folded = largest < 0.0 ? -normal : normal;
     uvec3 emission = uvec3(min(u_emission, vec3(65535.0)) * LC_EMISSION_SCALE + 0.5);
     for (int z = z0; z <= z1 && z < z0 + 4; ++z) {
         ivec3 v = unproject(xy, z, f_axis);
@@ -50,5 +53,8 @@ void main() {
         atomicAdd(u_accum[base_index + 7u], emission.r);
         atomicAdd(u_accum[base_index + 8u], emission.g);
         atomicAdd(u_accum[base_index + 9u], emission.b);
+        atomicAdd(u_accum[base_index + 10u], uint(folded.x));
+        atomicAdd(u_accum[base_index + 11u], uint(folded.y));
+        atomicAdd(u_accum[base_index + 12u], uint(folded.z));
     }
 }

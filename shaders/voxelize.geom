@@ -23,6 +23,9 @@ vec2 project(vec3 v, int axis) { return axis == 0 ? v.yz : (axis == 1 ? v.zx : v
 
 void main() {
     vec3 face = cross(g_voxel[1] - g_voxel[0], g_voxel[2] - g_voxel[0]);
+    // On the vertex normals' side, as the TSG and the reference tracer orient
+    // surfaces: the voxel's front side must be the side its texels face.
+    if (dot(face, g_normal[0] + g_normal[1] + g_normal[2]) < 0.0) face = -face;
     vec3 a = abs(face);
     int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
     vec2 p[3];

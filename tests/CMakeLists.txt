@@ -6,7 +6,10 @@ add_executable(lc_tests
   test_render.cpp
   test_gltf_writer.cpp
   test_gi.cpp
+  test_gi_bias.cpp
+  test_area_lights.cpp
   test_reference.cpp
+  test_reference_cache.cpp
   test_vrlm.cpp
   test_session.cpp
   test_codec.cpp
@@ -53,7 +56,7 @@ cli_test(bake.cornell ok "wrote .*lm.exr .* 0 NaN texels"
          ${LC} bake --lightmap 64 --voxels 32 --bounces 2 --out ${CLI_OUT}/lm.exr --preview ${CLI_OUT}/lm.png
          --stats ${CLI_OUT}/bake.json --atlas-out ${CLI_OUT}/baked.gltf)
 cli_test(bake.reference ok "wrote .*ref.exr .32x32 reference, [0-9]+ valid texels, 8 spp"
-         ${LC} bake --reference --lightmap 32 --spp 8 --max-bounces 4 --seed 3 --out ${CLI_OUT}/ref.exr
+         ${LC} bake --reference --no-reference-cache --lightmap 32 --spp 8 --max-bounces 4 --seed 3 --out ${CLI_OUT}/ref.exr
          --preview ${CLI_OUT}/ref.png --stats ${CLI_OUT}/ref.json)
 cli_test(error.bad-spp fail "--spp 0: expected an integer" ${LC} bake --reference --spp 0 --out ${CLI_OUT}/x.exr)
 cli_test(error.bad-seed fail "--seed x1: expected a non-negative integer"

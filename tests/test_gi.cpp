@@ -90,7 +90,7 @@ TEST_CASE("Cornell box: colour bleeding, indirect ceiling, lightmap agrees with 
     DirectRenderer renderer(*b->gpu, {512});
     renderer.set_output(RenderOutput::Indirect);
     LightmapGi lightmap(b->baker->lightmap());
-    ScreenVctGi screen(b->baker->grid(), b->baker->radiance(), b->baker->cones());
+    ScreenVctGi screen(b->baker->grid(), b->baker->radiance(), b->baker->cones(), b->baker->area_lights());
     const int w = 128, h = 96;
     renderer.set_gi(&lightmap);
     const FloatImage from_lightmap = renderer.render(camera, w, h);

@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -148,6 +149,166 @@ TEST_CASE("reference: sunlit floor seen from a small patch above it (next-event 
     std::cout << "sunlit floor seen from above: expected " << expected << ", reference " << mean << " +- " << se << "\n";
     // Off-centre texels see the shadow a little off-axis: 1 % for that.
     CHECK(std::abs(mean - expected) < 4.0 * se + 0.01 * expected);
+}
+
+namespace {
+
+// Lambert's polygon formula: the form factor from a point with unit normal n
+// to a polygon (vertices in order), i.e. its irradiance / pi per unit radiance.
+double polygon_form_factor(glm::dvec3 p, glm::dvec3 n, const std::vector<glm::dvec3>& polygon) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < polygon.size(); ++i) {
+        const glm::dvec3 a = glm::normalize(polygon[i] - p), b = glm::normalize(polygon[(i + 1) % polygon.size()] - p);
+        const double angle = std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0));
+        sum += angle * glm::dot(n, glm::normalize(glm::cross(a, b)));
+    }
+    return std::abs(sum) / (2.0 * M_PI);
+}
+
+// A black floor under an emissive square of half side s at height h, facing
+// down (or up, away from the floor): only emission seen directly reaches the floor.
+Scene emitter_over_floor(float s, float h, bool facing_floor) {
+    Scene scene;
+    Material black;
+    black.base_color = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    Material lamp = black;
+    lamp.emissive = glm::vec3(1.0f, 0.5f, 0.25f);
+    scene.materials = {black, lamp};
+    const float a = 0.3f;
+    Mesh floor = MeshBuilder("floor", 0).quad({-a, 0, a}, {a, 0, a}, {a, 0, -a}, {-a, 0, -a}).build();
+    floor.uv1 = {{0.05f, 0.05f}, {0.75f, 0.05f}, {0.05f, 0.75f}, {0.75f, 0.75f}};
+    MeshBuilder patch("lamp", 1);
+    if (facing_floor) patch.quad({-s, h, -s}, {s, h, -s}, {s, h, s}, {-s, h, s});
+    else patch.quad({-s, h, s}, {s, h, s}, {s, h, -s}, {-s, h, -s});
+    Mesh lamp_mesh = patch.build();
+    lamp_mesh.uv1 = {{0.8f, 0.8f}, {0.95f, 0.8f}, {0.8f, 0.95f}, {0.95f, 0.95f}};
+    scene.meshes = {floor, lamp_mesh};
+    return scene;
+}
+
+struct FloorComparison {
+    double mean_expected = 0.0, mean = 0.0, se_of_mean = 0.0, within3 = 0.0, mean_rel_se = 0.0;
+    std::size_t texels = 0;
+};
+
+// The floor's reference luminance against Lambert's formula, texel by texel.
+FloorComparison compare_floor(const Scene& scene, const ReferenceResult& r, float s, float h) {
+    const double le = 0.2126 * 1.0 + 0.7152 * 0.5 + 0.0722 * 0.25;
+    const std::vector<glm::dvec3> square = {{-s, h, -s}, {s, h, -s}, {s, h, s}, {-s, h, s}};
+    FloorComparison c;
+    double se2 = 0.0;
+    for (const ReferenceTexel& t : reference_texels(scene, r.lightmap.width)) {
+        if (t.mesh != 0 || !r.valid[std::size_t(t.y) * r.lightmap.width + t.x]) continue;
+        const float* p = r.lightmap.at(t.x, t.y);
+        const double expected = le * polygon_form_factor(glm::dvec3(t.position), {0, 1, 0}, square);
+        c.mean_expected += expected;
+        c.mean += luminance(p);
+        se2 += double(p[3]) * p[3];
+        c.within3 += std::abs(luminance(p) - expected) <= 3.0 * p[3];
+        c.mean_rel_se += p[3] / expected;
+        ++c.texels;
+    }
+    const double n = double(std::max<std::size_t>(c.texels, 1));
+    c.mean_expected /= n;
+    c.mean /= n;
+    c.se_of_mean = std::sqrt(se2) / n;
+    c.within3 /= n;
+    c.mean_rel_se /= n;
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("reference: emissive square over a floor matches Lambert's formula (next-event estimation + MIS)",
+          "[reference-gt]") {
+    const int spp = 64;
+    for (const auto& [s, h] : {std::pair{0.05f, 1.0f}, std::pair{2.0f, 0.5f}}) {
+        const Scene scene = emitter_over_floor(s, h, true);
+        const ReferenceResult r = trace_reference(scene, reference_options(32, spp, 1));
+        const FloorComparison c = compare_floor(scene, r, s, h);
+        // Cosine sampling alone finds the square with probability F (its form
+        // factor), so its relative SE per texel would be sqrt((1 - F) / (F spp)).
+        const double f = c.mean_expected / (0.2126 + 0.7152 * 0.5 + 0.0722 * 0.25);
+        const double cosine_only_rel_se = std::sqrt((1.0 - f) / (f * spp));
+        std::cout << "emissive square, half side " << s << " at " << h << " m: form factor " << f << ", expected "
+                  << c.mean_expected << ", reference " << c.mean << " +- " << c.se_of_mean << " over " << c.texels
+                  << " texels, " << c.within3 * 100 << " % within 3 SE; mean relative SE " << c.mean_rel_se
+                  << " (cosine sampling alone: " << cosine_only_rel_se << ")\n";
+        REQUIRE(c.texels > 300);
+        CHECK(r.stats.emissive_triangles == 2);
+        CHECK(std::abs(c.mean - c.mean_expected) < 4.0 * c.se_of_mean + 1e-3 * c.mean_expected);
+        CHECK(c.within3 > 0.95);
+        if (s < 0.1f) CHECK(c.mean_rel_se < 0.1 * cosine_only_rel_se);   // small: NEE carries it
+        else CHECK(c.mean_rel_se < 1.5 * cosine_only_rel_se);            // large: MIS costs little (measured 1.39x)
+    }
+    // A single-sided emitter facing away lights nothing.
+    const Scene away = emitter_over_floor(0.05f, 1.0f, false);
+    const ReferenceResult dark = trace_reference(away, reference_options(32, 16, 1));
+    CHECK(compare_floor(away, dark, 0.05f, 1.0f).mean == 0.0);
+}
+
+TEST_CASE("reference: adaptive sampling reaches the target relative SE, deterministic for a seed", "[reference-gt]") {
+    const Scene scene = atlased(load_scene("builtin:cornell"), 32);
+    ReferenceOptions o = reference_options(32, 16);
+    o.target_rel_se = 0.05;
+    o.max_spp = 2048;
+    const ReferenceResult r = trace_reference(scene, o);
+    const ReferenceStats& s = r.stats;
+    std::cout << "cornell 32^2, 16 spp min, target 0.05, cap 2048: spp " << s.spp_min << " / " << s.spp_mean << " / "
+              << s.spp_max << ", mean relative SE " << s.mean_relative_std_error << ", rms SE / mean "
+              << s.rms_std_error_over_mean << ", " << s.seconds << " s\n";
+    CHECK(s.spp_min >= 16);
+    CHECK(s.spp_max <= 2048);
+    CHECK(s.spp_mean > 32);
+    // Texels stop at the target (relative to max(Y, floor)) unless they hit
+    // the cap first: dark texels lit by rare paths (measured: 21 of 466).
+    const double floor = 0.01 * s.mean_luminance;
+    std::size_t missed = 0;
+    for (std::size_t i = 0; i < r.valid.size(); ++i) {
+        if (!r.valid[i]) continue;
+        const float* p = &r.lightmap.rgba[4 * i];
+        missed += p[3] > 0.05 * std::max(luminance(p), floor) * 1.05;
+    }
+    std::cout << "  " << missed << " of " << s.valid_texels << " texels above the target\n";
+    CHECK(missed <= s.valid_texels / 10);
+    CHECK(s.mean_relative_std_error < 0.055);
+
+    ReferenceOptions one_thread = o;
+    one_thread.threads = 1;
+    CHECK(trace_reference(scene, one_thread).lightmap.rgba == r.lightmap.rgba);
+}
+
+TEST_CASE("reference: surface classes (up, down, vertical; interior, exterior)", "[reference-gt]") {
+    Scene scene;
+    Material grey;
+    grey.base_color = glm::vec4(0.5f);
+    scene.materials = {grey};
+    Mesh box = MeshBuilder("room", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
+    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
+    for (glm::vec3& n : box.normals) n = -n;   // seen from inside: closed, so interior
+    scene.meshes.push_back(box);
+    scene.meshes.push_back(MeshBuilder("plane", 0).quad({4, -3, 6}, {8, -3, 6}, {8, -3, 2}, {4, -3, 2}).build());
+    scene = atlased(scene, 64);
+    const std::vector<std::uint8_t> classes = reference_surface_classes(scene, 64);
+    std::size_t wrong = 0, counted = 0;
+    for (const ReferenceTexel& t : reference_texels(scene, 64)) {
+        const std::uint8_t c = classes[std::size_t(t.y) * 64 + t.x];
+        std::uint8_t expected = 0;
+        if (t.mesh == 1) expected = kSurfaceUp | kSurfaceExterior;
+        else if (t.position.y < 1e-3f) expected = kSurfaceUp | kSurfaceInterior;
+        else if (t.position.y > 2.0f - 1e-3f) expected = kSurfaceDown | kSurfaceInterior;
+        else if (std::abs(t.normal.y) < 0.5f) expected = kSurfaceVertical | kSurfaceInterior;
+        else continue;   // an edge texel of a wall with a floor or ceiling normal
+        wrong += c != expected;
+        ++counted;
+    }
+    std::cout << "surface classes: " << wrong << " of " << counted << " texels not as expected\n";
+    CHECK(counted > 1000);
+    CHECK(wrong == 0);
+    // Classes exactly on the surface texels.
+    std::size_t classified = 0;
+    for (std::uint8_t c : classes) classified += c != 0;
+    CHECK(classified == reference_texels(scene, 64).size());
 }
 
 TEST_CASE("reference: noise falls as 1/sqrt(spp); same seed, same result", "[reference-gt]") {
@@ -364,6 +525,47 @@ TEST_CASE("lightmap_error: exact numbers on hand-made images", "[reference-gt]")
     FloatImage r2 = ref;
     r2.rgba[3] = -1.0f;
     CHECK(reference_mask(r2) == std::vector<std::uint8_t>{0, 1, 1, 1});
+
+    // The reference's noise taken out: SE in A (negative = 0), per texel
+    // 0.3, 0.4, 0.5 on the mask: mean SE^2 = (0.09 + 0.16 + 0.25) / 3.
+    FloatImage noisy = ref;
+    noisy.rgba[3] = 0.3f;
+    noisy.rgba[7] = 0.4f;
+    noisy.rgba[11] = 0.5f;
+    const LightmapError nc = lightmap_error(vct, noisy, mask);
+    CHECK(nc.reference_noise_rms == Approx(std::sqrt(0.5 / 3.0)).epsilon(1e-6));
+    CHECK(nc.rmse_noise_corrected == Approx(std::sqrt((0.25 + 1.0 + 1e-6 - 0.5) / 3.0)).epsilon(1e-5));
+    CHECK(nc.relative_rmse_noise_corrected == Approx(nc.rmse_noise_corrected));   // mean reference 1
+    CHECK(nc.mean_ratio == Approx((1.5 + 1.0 + 0.001) / 3.0).epsilon(1e-6));
+    // More noise than error: 0, not an imaginary number.
+    FloatImage very_noisy = noisy;
+    very_noisy.rgba[3] = very_noisy.rgba[7] = very_noisy.rgba[11] = 2.0f;
+    CHECK(lightmap_error(vct, very_noisy, mask).rmse_noise_corrected == 0.0);
+    CHECK(e.rmse_noise_corrected == Approx(e.rmse));   // A = 0: nothing to take out
+    CHECK(e.mean_ratio == Approx(e.mean_test / e.mean_reference));
+
+    // Per class: texel 0 up + exterior, 1 down + interior, 2 vertical + interior, 3 (masked out) up.
+    const std::vector<std::uint8_t> classes = {kSurfaceUp | kSurfaceExterior, kSurfaceDown | kSurfaceInterior,
+                                               kSurfaceVertical | kSurfaceInterior, kSurfaceUp};
+    const std::vector<ClassError> by_class = lightmap_error_by_class(vct, ref, mask, classes);
+    REQUIRE(by_class.size() == 5);
+    auto find = [&](const char* name) {
+        for (const ClassError& c : by_class)
+            if (std::string(c.name) == name) return c.error;
+        FAIL(name);
+        return LightmapError{};
+    };
+    CHECK(find("up").compared == 1);
+    CHECK(find("up").rmse == Approx(0.5));
+    CHECK(find("up").mean_ratio == Approx(1.5));
+    CHECK(find("down").rmse == Approx(1.0));
+    CHECK(find("vertical").compared == 1);
+    CHECK(find("vertical").mean_relative == Approx(0.1).epsilon(1e-4));   // the whole mask's floor 0.01
+    CHECK(find("interior").compared == 2);
+    CHECK(find("interior").rmse == Approx(std::sqrt((1.0 + 1e-6) / 2.0)).epsilon(1e-5));
+    CHECK(find("interior").floor == Approx(0.01));
+    CHECK(find("exterior").compared == 1);
+    CHECK_THROWS_WITH(lightmap_error_by_class(vct, ref, mask, {1, 2}), Catch::Contains("class map has 2 entries"));
 
     FloatImage small = ref;
     small.width = 1;

@@ -296,3 +296,80 @@ TEST_CASE("a light change then a completed fill equals a fresh bake with the new
               << " (peak value " << peak << ")\n";
     CHECK(rgb <= 1e-3 * peak);
 }
+
+TEST_CASE("after a light change the scheduler feeds bounces back, one fill each", "[vrlm][scheduler]") {
+    SchedulerOptions o;
+    o.lightmap = 100;
+    o.fill_rows_per_frame = 50;
+    o.bounce_rounds = 2;
+    UpdateScheduler s(o);
+    s.plan({});
+    FramePlan p = s.plan({false, false, true});
+    CHECK(p.strategy == Strategy::LightChange);
+    CHECK_FALSE(p.bounce_feedback);
+    int fills = 0, rounds = 0;
+    while (s.filling()) {
+        p = s.plan({});
+        REQUIRE(p.strategy == Strategy::Fill);
+        ++fills;
+        if (p.bounce_feedback) {
+            ++rounds;
+            CHECK(p.stale_all);
+            CHECK(p.fill_row_begin == 0);   // each round sweeps the whole lightmap again
+        }
+        REQUIRE(fills < 100);
+    }
+    CHECK(rounds == 2);
+    CHECK(fills == 6);   // 2 frames of fill for the first bounce, then 2 per fed-back bounce
+    CHECK(s.plan({}).strategy == Strategy::Idle);
+    // A new light change during the feedback starts over.
+    s.plan({false, false, true});
+    s.plan({});
+    s.plan({});
+    p = s.plan({false, false, true});
+    CHECK(p.strategy == Strategy::LightChange);
+    CHECK(s.filling());
+    // Scene loads compute every bounce at once: no rounds follow.
+    UpdateScheduler fresh(o);
+    CHECK(fresh.plan({}).strategy == Strategy::Full);
+    CHECK_FALSE(fresh.filling());
+}
+
+TEST_CASE("bounces fed back after a light change settle to a fresh multi-bounce bake", "[vrlm][correctness][bounces]") {
+    BakeOptions o;
+    o.lightmap = 128;
+    o.voxels = 32;
+    o.bounces = 3;
+    Scene scene = load_scene("builtin:cornell");
+    auto b = test::bake_scene(scene, o);
+    const CameraPose camera = pose_looking_at(0.0, {0, 1, 3.9f}, {0, 1, 0}, glm::radians(39.3f), 1.33f);
+    o.camera_position = camera.position;
+    std::vector<Light> lights = b->scene.lights;
+    lights[0].position = glm::vec3(0.4f, 1.9f, 0.3f);
+    b->lights->update(*b->gpu, lights);
+    UpdateScheduler scheduler({o.lightmap, 64, o.bounces - 1});
+    scheduler.plan({true, false, false});
+    b->baker->run_frame(scheduler.plan({false, false, true}), {camera});
+    const FloatImage first = b->baker->read_lightmap();
+    int frames = 0;
+    while (scheduler.filling()) {
+        b->baker->run_frame(scheduler.plan({}), {camera});
+        ++frames;
+    }
+    const FloatImage settled = b->baker->read_lightmap();
+    Scene moved = b->scene;
+    moved.lights = lights;
+    auto fresh = test::bake_scene(moved, o);
+    double peak = 0.0, first_sum = 0.0, settled_sum = 0.0;
+    for (std::size_t i = 0; i < settled.rgba.size(); i += 4) {
+        peak = std::max(peak, double(fresh->lightmap.rgba[i + 1]));
+        first_sum += first.rgba[i + 1];
+        settled_sum += settled.rgba[i + 1];
+    }
+    const double rgb = max_abs_difference(settled, fresh->lightmap, 0, 3);
+    std::cout << "bounce feedback: " << frames << " frames after the light change; green sum first frame "
+              << first_sum << ", settled " << settled_sum << "; max |RGB - fresh 3-bounce bake| = " << rgb
+              << " (peak " << peak << ")\n";
+    CHECK(settled_sum > 1.2 * first_sum);   // the bounces arrived
+    CHECK(rgb <= 2e-3 * peak);              // and they are the bake's bounces
+}

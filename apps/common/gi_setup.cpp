@@ -9,7 +9,12 @@ void add_gi_options(ArgParser& args) {
         .option("--voxels", "V", "voxel grid resolution per edge (power of two, 8..512)", "128")
         .option("--cones", "C", "diffuse cones over the hemisphere (1..32)", "6")
         .option("--cone-aperture", "DEG", "full diffuse cone aperture (default: cones tile the hemisphere)")
-        .option("--bounces", "B", "light bounces (1 = the paper's single bounce)", "1");
+        .option("--bounces", "B", "light bounces: 1 = the paper's single bounce; each more feeds the lightmap's\n"
+                "reflected light back into the voxels (the server adds them over frames after a light change)", "3")
+        .option("--area-lights", "N",
+                "emissive surfaces lit analytically as at most N area lights (0..16; 0 = their emission\n"
+                "reaches other surfaces only through the voxel cones)",
+                "8");
 }
 
 BakeOptions bake_options_from_args(const ArgParser& args) {
@@ -24,6 +29,7 @@ BakeOptions bake_options_from_args(const ArgParser& args) {
             throw UsageError("--cone-aperture must be between 0 and 180 degrees");
     }
     o.bounces = parse_int("--bounces", args.require("--bounces"), 1, 16);
+    o.area_lights = parse_int("--area-lights", args.require("--area-lights"), 0, kMaxAreaLights);
     return o;
 }
 

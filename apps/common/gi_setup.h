@@ -1,5 +1,5 @@
 // Flags shared by the commands that compute GI (--lightmap, --voxels,
-// --cones, --cone-aperture, --bounces) and the atlas step they all need.
+// --cones, --cone-aperture, --bounces, --area-lights) and the atlas step they all need.
 #pragma once
 
 #include "apps/common/cli_args.h"

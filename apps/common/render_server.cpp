@@ -71,7 +71,7 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
       options_(std::move(options)),
       gpu_(scene),
       current_lights_(scene.lights),
-      scheduler_({options_.bake.lightmap, options_.fill_rows_per_frame}) {
+      scheduler_({options_.bake.lightmap, options_.fill_rows_per_frame, options_.bake.bounces - 1}) {
     lights_.update(gpu_, current_lights_);
     baker_ = std::make_unique<LightmapBaker>(gpu_, lights_, options_.bake);
     last_ = baker_->run_frame(scheduler_.plan({true, false, false}), {});

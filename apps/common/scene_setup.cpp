@@ -5,6 +5,7 @@
 #include "engine/light_spec.h"
 #include "engine/log.h"
 #include "engine/scene_loader.h"
+#include "gi/area_lights.h"
 
 namespace lc {
 
@@ -13,11 +14,32 @@ void add_scene_options(ArgParser& args) {
         .repeated("--light", "SPEC",
                   "add a light, e.g. \"point pos=0,1.9,0 intensity=10\"; types directional|point|spot,\n"
                   "keys pos, dir, color, intensity (lux or candela), range, cone, inner (degrees)")
-        .flag("--no-default-light", "do not add the default sun when the scene has no light");
+        .flag("--no-default-light", "do not add the default sun when the scene has no punctual light and no emission");
 }
 
 void add_gl_option(ArgParser& args) {
     args.option("--gl", "egl|osmesa|glfw", "OpenGL 4.5 context: headless EGL, OSMesa fallback, or a window", "egl");
+}
+
+bool add_default_sun_if_unlit(Scene& scene, const std::string& spec, bool no_default_light) {
+    // Emissive surfaces are lights too (glTF's area lights): a sun would
+    // swamp an emissive-lit room such as a Cornell box.
+    const bool punctual = !scene.lights.empty();
+    const bool emissive = scene_has_emission(scene);
+    if (punctual || emissive) {
+        log_info(spec, ": no default sun: the scene is lit by ",
+                 punctual ? cat(scene.lights.size(), " punctual light", scene.lights.size() > 1 ? "s" : "") : "",
+                 punctual && emissive ? " and " : "", emissive ? "emissive surfaces" : "");
+        return false;
+    }
+    if (no_default_light) {
+        log_info(spec, ": no punctual light and no emission; no default sun (--no-default-light)");
+        return false;
+    }
+    scene.lights.push_back(default_sun());
+    log_info(spec, ": no punctual light and no emission in the scene; added the default sun (",
+             "--light adds others, --no-default-light disables it)");
+    return true;
 }
 
 Scene load_scene_from_args(const ArgParser& args) {
@@ -30,11 +52,7 @@ Scene load_scene_from_args(const ArgParser& args) {
             throw UsageError(cat("--light \"", l, "\": ", e.what()));
         }
     }
-    if (scene.lights.empty() && !args.has("--no-default-light")) {
-        scene.lights.push_back(default_sun());
-        log_info(spec, ": no lights in the scene; added the default sun (", "--light adds others, ",
-                 "--no-default-light disables it)");
-    }
+    add_default_sun_if_unlit(scene, spec, args.has("--no-default-light"));
     log_info(spec, ": ", scene.meshes.size(), " meshes, ", scene.triangle_count(), " triangles, ",
              scene.materials.size(), " materials, ", scene.lights.size(), " lights, ", scene.cameras.size(),
              " cameras");

@@ -17,8 +17,14 @@ void add_scene_options(ArgParser& args);
 void add_gl_option(ArgParser& args);
 
 // Loads --scene, adds --light lights, and adds the default sun when the scene
-// then has no light at all (unless --no-default-light). Logs what it did.
+// then has no light at all, punctual or emissive (unless --no-default-light).
+// Logs what it did.
 Scene load_scene_from_args(const ArgParser& args);
+
+// The default sun rule: adds default_sun() only when `scene` has no punctual
+// light and no emissive surface (emission > 0 on some triangle) and
+// `no_default_light` is false; logs why it did or did not. True when added.
+bool add_default_sun_if_unlit(Scene& scene, const std::string& spec, bool no_default_light);
 
 GlBackend gl_backend_from_args(const ArgParser& args);
 // An offscreen-capable context for --gl (a hidden window for glfw); logs what it got.

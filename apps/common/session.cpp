@@ -215,7 +215,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
     std::vector<Light> current = scene.lights;
     lights.update(gpu, current);
     LightmapBaker baker(gpu, lights, options.bake);
-    UpdateScheduler scheduler({options.bake.lightmap, options.fill_rows_per_frame});
+    UpdateScheduler scheduler({options.bake.lightmap, options.fill_rows_per_frame, options.bake.bounces - 1});
     DeadReckoning reckoning;
     std::set<int> dumps(script.dump_frames.begin(), script.dump_frames.end());
 
@@ -284,7 +284,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
                 const FrameStats stats = baker.run_frame(full, {pose});
                 row.stages = stats.stages;
                 result.valid_texels = stats.marked;
-                screen_gi = std::make_unique<ScreenVctGi>(baker.grid(), baker.radiance(), baker.cones());
+                screen_gi = std::make_unique<ScreenVctGi>(baker.grid(), baker.radiance(), baker.cones(), baker.area_lights());
                 renderer.set_gi(screen_gi.get());
             } else if (events.lights_changed) {
                 baker.inject(&timer);

@@ -8,6 +8,7 @@
 #include "engine/gpu_scene.h"
 #include "engine/light_set.h"
 #include "engine/log.h"
+#include "gi/reference_cache.h"
 #include "gi/reference_tracer.h"
 
 #include <cstdio>
@@ -43,31 +44,47 @@ void write_report(const ArgParser& args, const nlohmann::json& report) {
     }
 }
 
-// --reference: the CPU path-traced ground truth, atlased exactly as the
-// normal bake atlases (same scene loading, lights and atlas call), so both
-// EXRs are texel-aligned. Needs no GL context.
-int run_reference_bake(const ArgParser& args, const std::string& out, int lightmap, float exposure) {
+std::uint64_t parse_seed(const std::string& seed) {
+    try {
+        std::size_t used = 0;
+        const std::uint64_t value = std::stoull(seed, &used);
+        if (used != seed.size() || seed.find('-') != std::string::npos) throw std::invalid_argument(seed);
+        return value;
+    } catch (const std::exception&) {
+        throw UsageError("--seed " + seed + ": expected a non-negative integer");
+    }
+}
+
+ReferenceOptions reference_options_from_args(const ArgParser& args, int lightmap) {
     ReferenceOptions ref;
     ref.lightmap = lightmap;
     ref.spp = parse_int("--spp", args.require("--spp"), 1, 1 << 20);
     ref.max_bounces = parse_int("--max-bounces", args.require("--max-bounces"), 1, 1000);
     ref.threads = parse_int("--threads", args.require("--threads"), 0, 1024);
-    const std::string seed = args.require("--seed");
-    try {
-        std::size_t used = 0;
-        ref.seed = std::stoull(seed, &used);
-        if (used != seed.size() || seed.find('-') != std::string::npos) throw std::invalid_argument(seed);
-    } catch (const std::exception&) {
-        throw UsageError("--seed " + seed + ": expected a non-negative integer");
+    ref.seed = parse_seed(args.require("--seed"));
+    if (auto target = args.get("--target-rel-se")) {
+        ref.target_rel_se = parse_float("--target-rel-se", *target);
+        if (!(ref.target_rel_se > 0.0)) throw UsageError("--target-rel-se must be > 0");
+        ref.max_spp = parse_int("--max-spp", args.require("--max-spp"), ref.spp, 1 << 24);
     }
+    return ref;
+}
 
+// --reference: the CPU path-traced ground truth, atlased exactly as the
+// normal bake atlases (same scene loading, lights and atlas call), so both
+// EXRs are texel-aligned. Needs no GL context.
+int run_reference_bake(const ArgParser& args, const std::string& out, int lightmap, float exposure) {
+    ReferenceOptions ref = reference_options_from_args(args, lightmap);
     Scene scene = load_scene_from_args(args);
     const AtlasStats atlas = atlas_for_lightmap(scene, lightmap);
     if (auto path = args.get("--atlas-out")) write_gltf(scene, *path);
     ProgressReporter progress("reference");
     ref.progress = [&](const std::string& stage, float done) { progress(stage, done); };
-    const ReferenceResult result = trace_reference(scene, ref);
+    const ReferenceResult result = acquire_reference(
+        scene, ref, reference_cache_dir(args.has("--no-reference-cache"), args.get("--reference-cache")));
     write_image(out, result.lightmap);
+    // The surface classes beside it, for 'bench error' (OUT.classes.png).
+    write_class_map(class_map_path(out), result.classes, result.lightmap.width);
     if (auto preview = args.get("--preview")) {
         FloatImage shown = result.lightmap;   // A = -1 off the surface: show it as 0
         for (std::size_t i = 3; i < shown.rgba.size(); i += 4) shown.rgba[i] = std::max(shown.rgba[i], 0.0f);
@@ -75,31 +92,17 @@ int run_reference_bake(const ArgParser& args, const std::string& out, int lightm
     }
 
     const ReferenceStats& s = result.stats;
-    nlohmann::json report = {{"mode", "reference"},
-                             {"lightmap", s.lightmap},
-                             {"spp", s.spp},
-                             {"max_bounces", s.max_bounces},
-                             {"roulette_from_bounce", ref.roulette_from},
-                             {"seed", s.seed},
-                             {"threads", s.threads},
-                             {"surface_texels", s.surface_texels},
-                             {"buried_texels", s.buried_texels},
-                             {"valid_texels", s.valid_texels},
-                             {"paths", s.paths},
-                             {"rays", s.rays},
-                             {"non_finite_samples", s.non_finite_samples},
-                             {"seconds", s.seconds},
-                             {"mean_luminance", s.mean_luminance},
-                             {"mean_std_error", s.mean_std_error},
-                             {"mean_relative_std_error", s.mean_relative_std_error},
-                             {"alpha", "standard error of the RGB luminance; -1 where no value (no surface or buried)"}};
+    nlohmann::json report = reference_stats_json(s);
+    report["mode"] = "reference";
+    report["roulette_from_bounce"] = ref.roulette_from;
+    report["alpha"] = "standard error of the RGB luminance; -1 where no value (no surface or buried)";
     report["atlas"] = atlas_stats_json(atlas);
     report["scene"] = scene.source;
     write_report(args, report);
-    std::printf("wrote %s (%dx%d reference, %zu valid texels, %d spp, up to %d bounces, %.1f s, "
-                "mean relative standard error %.4f)\n",
-                out.c_str(), s.lightmap, s.lightmap, s.valid_texels, s.spp, s.max_bounces, s.seconds,
-                s.mean_relative_std_error);
+    std::printf("wrote %s (%dx%d reference, %zu valid texels, %d spp (min %d, mean %.0f, max %d), up to %d bounces, "
+                "%.1f s, mean relative standard error %.4f, rms SE / mean %.4f)\n",
+                out.c_str(), s.lightmap, s.lightmap, s.valid_texels, s.spp, s.spp_min, s.spp_mean, s.spp_max,
+                s.max_bounces, s.seconds, s.mean_relative_std_error, s.rms_std_error_over_mean);
     return 0;
 }
 
@@ -113,10 +116,12 @@ int run_bake(int argc, char** argv) {
                    "in TEXCOORD_1 layout (first row = v 0).\n"
                    "With --reference it computes the ground truth instead, on the CPU (no GL): Monte Carlo path\n"
                    "tracing (Embree) of the same RGB (indirect irradiance / pi: emission and reflected light\n"
-                   "of other surfaces, no direct punctual light), many bounces with Russian roulette after 3;\n"
+                   "of other surfaces, no direct punctual light), many bounces with Russian roulette after 3,\n"
+                   "next-event estimation to the punctual lights and the emissive triangles (MIS);\n"
                    "A = the standard error of each texel's luminance, -1 where a texel has no value. The\n"
                    "scene is atlased as for the normal bake, so the two EXRs are texel-aligned; --voxels,\n"
-                   "--cones, --bounces and the camera flags do not apply. See docs/reference.md.");
+                   "--cones, --bounces and the camera flags do not apply. References are cached (see\n"
+                   "--reference-cache). See docs/reference.md.");
     add_scene_options(args);
     add_gl_option(args);
     add_camera_options(args);
@@ -127,7 +132,16 @@ int run_bake(int argc, char** argv) {
         .option("--stats", "stats.json", "sizes, NaN count and per-stage CPU/GPU milliseconds")
         .option("--atlas-out", "OUT.gltf", "also write the atlased scene the lightmap belongs to")
         .flag("--reference", "path-traced ground truth on the CPU instead of cone tracing")
-        .option("--spp", "N", "--reference: paths per texel (noise falls as 1/sqrt(N))", "64")
+        .option("--spp", "N",
+                "--reference: paths per texel, the minimum with --target-rel-se (noise falls as 1/sqrt(N));\n"
+                "batches of k x k stratified paths, k^2 <= N / 8", "64")
+        .option("--target-rel-se", "X",
+                "--reference: more paths per texel until SE / max(Y, 1 % of the mean Y) <= X (or --max-spp)")
+        .option("--max-spp", "N", "--reference: with --target-rel-se, the most paths per texel", "4096")
+        .option("--reference-cache", "DIR",
+                "--reference: cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"
+                "else ~/.cache/lightcast/references)")
+        .flag("--no-reference-cache", "--reference: always trace, store nothing")
         .option("--max-bounces", "B", "--reference: surface hits per path (1 = what --bounces 1 computes)", "16")
         .option("--seed", "S", "--reference: random seed (same seed, same output)", "1")
         .option("--threads", "T", "--reference: worker threads (0 = one per core)", "0");

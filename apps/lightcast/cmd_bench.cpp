@@ -124,7 +124,10 @@ int run_bench(int argc, char** argv) {
     atlas_for_lightmap(scene, options.bake.lightmap);
     auto context = create_context_from_args(args);
 
-    const int fill_frames = (options.bake.lightmap + options.fill_rows_per_frame - 1) / options.fill_rows_per_frame;
+    // After a light change the fill sweeps the lightmap once per bounce (the
+    // server feeds bounces back one fill at a time, gi/update_scheduler.h).
+    const int fill_frames = (options.bake.lightmap + options.fill_rows_per_frame - 1) / options.fill_rows_per_frame *
+                            options.bake.bounces;
     Phases ph{};
     const SessionScript script = vrlm_script(scene, start, move, fill_frames, idle, ph);
     auto progress_of = [](const char* what) {

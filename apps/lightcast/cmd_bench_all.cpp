@@ -105,18 +105,19 @@ int run_bench_all(int argc, char** argv) {
                    "bench stream (bandwidth against 1080p pixel streaming), each as a child process of this\n"
                    "binary into OUT/<scene>/<bench>/ (log in <bench>.log), then writes OUT/summary.json.\n"
                    "The shared scenes have no lights: Sponza gets the sun of the README examples, Sibenik and\n"
-                   "Conference (closed interiors) a point light above their bounds' centre. Experiment 1\n"
+                   "Conference (closed interiors) a point light above their bounds' centre; the shared Cornell\n"
+                   "box (cornell-box/CornellBox-Original.gltf) keeps its emissive quad as its only light. Experiment 1\n"
                    "(web client FPS) is measured by a separate command; summary.json points to its file.");
     args.option("--scenes", "DIR", "folder with the shared scenes (missing ones are skipped)", "")
         .option("--out", "DIR", "output folder", "bench-all")
         .flag("--quick", "tiny sizes, builtin:cornell only unless --only-scenes names more (a smoke test)")
-        .option("--only-scenes", "LIST", "scene names to run (cornell,sponza,sibenik,conference)")
+        .option("--only-scenes", "LIST", "scene names to run (cornell,sponza,sibenik,conference,cornell-box)")
         .option("--benches", "LIST", "benchmarks to run", "views,sweep,vrlm,stream")
         .option("--lightmap", "N", "lightmap resolution of the shared scenes", "512")
         .option("--cornell-lightmap", "N", "lightmap resolution of builtin:cornell", "512")
         .option("--sweep-lightmaps", "LIST", "lightmap resolutions of the shared scenes' sweep", "256,512")
         .option("--cornell-sweep-lightmaps", "LIST", "lightmap resolutions of the Cornell sweep", "256,512,1024")
-        .option("--spp", "N", "reference paths per texel (sweep)", "64")
+        .option("--spp", "N", "reference paths per texel, the minimum of the converged references (sweep)", "128")
         .option("--web-fps", "FILE", "where experiment 1's numbers are written by the web benchmark",
                 "docs/results/web_fps.json")
         .option("--gl", "egl|osmesa|glfw", "GL backend passed on", "egl");
@@ -140,6 +141,9 @@ int run_bench_all(int argc, char** argv) {
             const std::filesystem::path p = d / name / (std::string(name) + ".gltf");
             if (std::filesystem::exists(p)) jobs.push_back({name, p.string(), {}});
         }
+        // Lit only by its emissive ceiling quad: the test of emitters as the only light.
+        if (const std::filesystem::path p = d / "cornell-box/CornellBox-Original.gltf"; std::filesystem::exists(p))
+            jobs.push_back({"cornell-box", p.string(), {"--no-default-light"}});
     }
     std::vector<std::string> only = quick ? std::vector<std::string>{"cornell"} : std::vector<std::string>{};
     if (auto o = args.get("--only-scenes")) only = split(*o);
@@ -181,12 +185,12 @@ int run_bench_all(int argc, char** argv) {
             } else if (bench == "sweep") {
                 if (quick)
                     add({"--lightmap", lm, "--voxels", "16,32", "--default-voxels", "32", "--cones", "4,6", "--bounces",
-                         "1,2", "--lightmaps", "32,64", "--crf", "18,30", "--spp", "8", "--max-bounces", "4",
-                         "--frames", "1", "--size", "64x36"});
+                         "1,2", "--lightmaps", "32,64", "--crf", "18,30", "--spp", "8", "--target-rel-se", "0",
+                         "--no-reference-cache", "--max-bounces", "4", "--frames", "1", "--size", "64x36"});
                 else
                     add({"--lightmap", lm, "--lightmaps",
                          args.require(cornell ? "--cornell-sweep-lightmaps" : "--sweep-lightmaps"), "--spp",
-                         cornell ? "128" : args.require("--spp"), "--frames", "3", "--size", "480x270"});
+                         args.require("--spp"), "--frames", "3", "--size", "480x270"});
             } else if (bench == "vrlm") {
                 if (quick)
                     add({"--lightmap", lm, "--voxels", "32", "--client-size", "96x54", "--move-frames", "4",

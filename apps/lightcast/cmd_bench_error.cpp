@@ -1,24 +1,58 @@
 // lightcast bench error: a VCT lightmap against the path-traced reference
-// (`bake --reference`), on the texels the reference holds values for.
+// (`bake --reference`), on the texels the reference holds values for, in all
+// and per surface class.
 #include "apps/common/cli_args.h"
+#include "apps/common/gi_setup.h"
+#include "apps/common/scene_setup.h"
 #include "engine/log.h"
 #include "gi/lightmap_error.h"
+#include "gi/reference_cache.h"
 #include "gi/reference_tracer.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 
 namespace lc {
+namespace {
+
+// The reference's surface classes: derived from --scene when given (atlased
+// for the reference's resolution, as the bakes do), else read from the class
+// map beside it (REF.classes.png), else none.
+std::optional<std::vector<std::uint8_t>> surface_classes(const ArgParser& args, const std::string& ref_path, int size) {
+    if (args.has("--scene")) {
+        Scene scene = load_scene_from_args(args);
+        atlas_for_lightmap(scene, size);
+        return reference_surface_classes(scene, size);
+    }
+    const std::filesystem::path beside = class_map_path(ref_path);
+    if (std::filesystem::exists(beside)) return read_class_map(beside, size);
+    return std::nullopt;
+}
+
+void print_error(const char* what, const LightmapError& e) {
+    std::printf("%-9s %7zu texels: RMSE %.6g (%.4f of the mean %.6g; noise-corrected %.6g, %.4f), mean relative error "
+                "%.4f, max %.6g, bias %+.6g, mean ratio %.4f\n",
+                what, e.compared, e.rmse, e.relative_rmse, e.mean_reference, e.rmse_noise_corrected,
+                e.relative_rmse_noise_corrected, e.mean_relative, e.max_abs, e.bias, e.mean_ratio);
+}
+
+}  // namespace
 
 int run_bench_error(int argc, char** argv) {
     ArgParser args("lightcast bench error --vct LM.exr --reference REF.exr [options]",
                    "Error of a lightmap's diffuse part (luminance of RGB = indirect irradiance / pi) against\n"
                    "the reference from 'lightcast bake --reference' of the same scene and --lightmap, over\n"
-                   "the texels where the reference holds a value (its A >= 0): RMSE, mean relative error\n"
-                   "(denominator max(reference, floor), floor = FRACTION x mean reference), max error, bias.");
+                   "the texels where the reference holds a value (its A >= 0): RMSE, the RMSE with the\n"
+                   "reference's own noise taken out (A = its SE), mean relative error (denominator\n"
+                   "max(reference, floor), floor = FRACTION x mean reference), max error, bias, mean ratio;\n"
+                   "and the same per surface class (up, down, vertical; interior, exterior) when the classes\n"
+                   "are known: from --scene (with the scene flags of the bakes), else REF.classes.png.");
+    add_scene_options(args);
     args.option("--vct", "LM.exr", "the lightmap to measure ('lightcast bake --out')")
         .option("--reference", "REF.exr", "the reference ('lightcast bake --reference --out')")
         .option("--floor", "FRACTION", "relative-error floor as a fraction of the mean reference", "0.01")
@@ -36,6 +70,7 @@ int run_bench_error(int argc, char** argv) {
         throw UsageError(vct_path + " is " + std::to_string(vct.width) + "x" + std::to_string(vct.height) + " but " +
                          ref_path + " is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
                          ": bake both with the same --lightmap");
+    if (ref.width != ref.height) throw UsageError(ref_path + " is not square: is it a lightmap?");
     const std::vector<std::uint8_t> mask = reference_mask(ref);
     // A reference marks texels without a value with A = -1; a VCT lightmap
     // (A = specular luminance >= 0) given by mistake has none.
@@ -43,19 +78,21 @@ int run_bench_error(int argc, char** argv) {
         log_warn(ref_path, ": every texel has A >= 0; is it really from 'lightcast bake --reference'?");
     const LightmapError e = lightmap_error(vct, ref, mask, options);
     if (e.compared == 0) throw std::runtime_error(ref_path + ": no texel with a value (A >= 0); is it a reference?");
-    const nlohmann::json j = {{"vct", vct_path}, {"reference", ref_path}, {"compared_texels", e.compared},
-                              {"non_finite_texels", e.non_finite}, {"rmse", e.rmse}, {"relative_rmse", e.relative_rmse},
-                              {"mean_relative_error", e.mean_relative}, {"max_abs_error", e.max_abs}, {"bias", e.bias},
-                              {"mean_reference", e.mean_reference}, {"mean_vct", e.mean_test}, {"floor", e.floor}};
+    nlohmann::json j = lightmap_error_json(e);
+    j["vct"] = vct_path;
+    j["reference"] = ref_path;
+    print_error("all", e);
+    if (e.non_finite) std::printf("%zu texels skipped: NaN/Inf\n", e.non_finite);
+    if (const auto classes = surface_classes(args, ref_path, ref.width)) {
+        const std::vector<ClassError> per_class = lightmap_error_by_class(vct, ref, mask, *classes, options);
+        j["classes"] = class_errors_json(per_class);
+        for (const ClassError& c : per_class) print_error(c.name, c.error);
+    }
     if (auto path = args.get("--json")) {
         std::ofstream f(*path);
         f << j.dump(2) << '\n';
         if (!f) throw std::runtime_error(*path + ": cannot write");
     }
-    std::printf("%zu texels compared: RMSE %.6g (%.4f of the mean %.6g), mean relative error %.4f, max error %.6g, "
-                "bias %+.6g\n",
-                e.compared, e.rmse, e.relative_rmse, e.mean_reference, e.mean_relative, e.max_abs, e.bias);
-    if (e.non_finite) std::printf("%zu texels skipped: NaN/Inf\n", e.non_finite);
     return 0;
 }
 

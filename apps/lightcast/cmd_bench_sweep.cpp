@@ -15,6 +15,7 @@
 #include "gi/dead_reckoning.h"
 #include "gi/gi_sources.h"
 #include "gi/lightmap_error.h"
+#include "gi/reference_cache.h"
 #include "gi/reference_tracer.h"
 #include "gi/update_scheduler.h"
 #include "gi/vrlm_marker.h"
@@ -25,8 +26,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <set>
 
 namespace lc {
@@ -54,6 +57,7 @@ struct Row {
     double full_cpu = 0, full_gpu = 0, full_wall = 0, frame_cpu = 0, frame_gpu = 0;
     nlohmann::json stages = nlohmann::json::object();
     LightmapError err;
+    std::vector<ClassError> class_err;   // per surface class, against the same reference
     LightmapError codec_vs_vct;   // crf points: the quantised lightmap against the unquantised one
     double ssim_indirect = 0, ssim_combined = 0;
     double key_bytes = 0, p_bytes = 0, encode_ms = 0;
@@ -76,10 +80,32 @@ FloatImage quantised(const FloatImage& lm, const ToneCurve& curve) {
     return unpack_lightmap(back, curve);
 }
 
-nlohmann::json error_json(const LightmapError& e) {
-    return {{"compared_texels", e.compared}, {"rmse", e.rmse}, {"relative_rmse", e.relative_rmse},
-            {"mean_relative_error", e.mean_relative}, {"max_abs_error", e.max_abs}, {"bias", e.bias},
-            {"mean_reference", e.mean_reference}, {"mean_vct", e.mean_test}, {"non_finite_texels", e.non_finite}};
+// The reference of one resolution: the --reference file (classes beside it
+// or derived from the scene), or traced through the cache.
+struct SweepReference {
+    FloatImage lightmap;
+    std::vector<std::uint8_t> classes;
+    nlohmann::json info;
+};
+
+SweepReference reference_from_file(const std::string& path, const Scene& atlased, int n) {
+    SweepReference r;
+    r.lightmap = read_exr(path);
+    if (r.lightmap.width != n || r.lightmap.height != n)
+        throw UsageError(cat(path, " is ", r.lightmap.width, "x", r.lightmap.height, " but --lightmap is ", n));
+    const std::filesystem::path beside = class_map_path(path);
+    r.classes = std::filesystem::exists(beside) ? read_class_map(beside, n) : reference_surface_classes(atlased, n);
+    r.info = {{"file", path}};
+    return r;
+}
+
+SweepReference traced_reference(const Scene& atlased, ReferenceOptions options, int n,
+                                const std::optional<std::filesystem::path>& cache_dir) {
+    options.lightmap = n;
+    ReferenceResult traced = acquire_reference(atlased, options, cache_dir);
+    SweepReference r{std::move(traced.lightmap), std::move(traced.classes), reference_stats_json(traced.stats)};
+    if (cache_dir) r.info["cache"] = ReferenceCache(*cache_dir).image_path(reference_cache_key(atlased, options)).string();
+    return r;
 }
 
 }  // namespace
@@ -88,10 +114,12 @@ int run_bench_sweep(int argc, char** argv) {
     ArgParser args("lightcast bench sweep [options] --out DIR",
                    "Speed against error: one-at-a-time sweeps around the default settings (voxels, diffuse\n"
                    "cones, bounces, lightmap resolution, encoder CRF). The path-traced reference lightmap\n"
-                   "('bake --reference') is computed once per lightmap resolution (or read with --reference\n"
-                   "for the default one). Each point: full-update time (bake stages, CPU and GPU ms), the mean\n"
+                   "('bake --reference') is computed once per lightmap resolution, converged to --target-rel-se\n"
+                   "and cached (or read with --reference for the default one). Each point: full-update time (bake stages, CPU and GPU ms), the mean\n"
                    "time of --frames camera-move frames (UpdateScheduler + run_frame), error against the\n"
-                   "reference (RMSE, relative RMSE, mean relative error over the reference's valid texels) and\n"
+                   "reference (RMSE, relative RMSE, both also with the reference's noise taken out, mean\n"
+                   "relative error, mean ratio over the reference's valid texels, in all and per surface class:\n"
+                   "up, down, vertical, interior, exterior) and\n"
                    "SSIM of a rendered view (indirect AOV and combined, diffuse part only: A = 0 in both) lit\n"
                    "by the point's lightmap against the same view lit by the reference. CRF points: bytes per\n"
                    "key / P frame of the default lightmap and the error of the tone-curve + 8-bit + 4:2:0\n"
@@ -103,15 +131,23 @@ int run_bench_sweep(int argc, char** argv) {
     args.option("--lightmap", "N", "default lightmap resolution", "512")
         .option("--default-voxels", "V", "default voxel resolution", "128")
         .option("--default-cones", "C", "default diffuse cone count", "6")
-        .option("--default-bounces", "B", "default bounce count", "1")
+        .option("--default-bounces", "B", "default bounce count", "3")
         .option("--voxels", "LIST", "voxel resolutions swept ('' or 'none' to skip)", "64,128,256")
         .option("--cones", "LIST", "diffuse cone counts swept", "4,6,9,16")
-        .option("--bounces", "LIST", "bounce counts swept", "1,2,3")
+        .option("--bounces", "LIST", "bounce counts swept", "1,2,3,4")
         .option("--lightmaps", "LIST", "lightmap resolutions swept", "256,512,1024")
         .option("--crf", "LIST", "encoder CRF values", "12,18,24,30")
         .option("--reference", "REF.exr", "reference at the default --lightmap ('bake --reference'); else traced")
-        .option("--spp", "N", "reference paths per texel when traced here", "64")
+        .option("--spp", "N", "reference paths per texel when traced here (the minimum with a target; 128 =\n"
+                "8 batches of 16 stratified paths)", "128")
+        .option("--target-rel-se", "X", "reference: more paths per texel until SE / max(Y, 1 % of the mean) <= X\n"
+                "(0 = exactly --spp)", "0.03")
+        .option("--max-spp", "N", "reference: the most paths per texel with a target", "4096")
         .option("--max-bounces", "B", "reference bounces (16 = converged)", "16")
+        .option("--reference-cache", "DIR",
+                "reference cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"
+                "else ~/.cache/lightcast/references)")
+        .flag("--no-reference-cache", "always trace the references, store nothing")
         .option("--frames", "N", "camera-move frames timed per point", "3")
         .option("--size", "WxH", "size of the rendered view for SSIM", "480x270")
         .option("--out", "DIR", "output folder", "bench-sweep");
@@ -148,6 +184,11 @@ int run_bench_sweep(int argc, char** argv) {
     ReferenceOptions ref_options;
     ref_options.spp = parse_int("--spp", args.require("--spp"), 1, 1 << 20);
     ref_options.max_bounces = parse_int("--max-bounces", args.require("--max-bounces"), 1, 1000);
+    ref_options.target_rel_se = parse_float("--target-rel-se", args.require("--target-rel-se"));
+    if (!(ref_options.target_rel_se >= 0.0)) throw UsageError("--target-rel-se must be >= 0");
+    if (ref_options.target_rel_se > 0.0)
+        ref_options.max_spp = parse_int("--max-spp", args.require("--max-spp"), ref_options.spp, 1 << 24);
+    const auto cache_dir = reference_cache_dir(args.has("--no-reference-cache"), args.get("--reference-cache"));
     const std::filesystem::path out = args.require("--out");
     std::filesystem::create_directories(out);
 
@@ -175,28 +216,12 @@ int run_bench_sweep(int argc, char** argv) {
     for (int n : order) {
         Scene scene = base;
         atlas_for_lightmap(scene, n);
-        // The reference of this resolution.
-        FloatImage ref;
-        nlohmann::json ref_info;
-        if (auto path = args.get("--reference"); path && n == def.lightmap) {
-            ref = read_exr(*path);
-            if (ref.width != n || ref.height != n)
-                throw UsageError(cat(*path, " is ", ref.width, "x", ref.height, " but --lightmap is ", n));
-            ref_info = {{"file", *path}};
-        } else {
-            ReferenceOptions ro = ref_options;
-            ro.lightmap = n;
-            log_info("bench sweep: reference ", n, "x", n, ", ", ro.spp, " spp, up to ", ro.max_bounces, " bounces");
-            const ReferenceResult r = trace_reference(scene, ro);
-            ref = r.lightmap;
-            ref_info = {{"spp", r.stats.spp}, {"max_bounces", r.stats.max_bounces}, {"seconds", r.stats.seconds},
-                        {"valid_texels", r.stats.valid_texels}, {"buried_texels", r.stats.buried_texels},
-                        {"mean_luminance", r.stats.mean_luminance},
-                        {"mean_relative_std_error", r.stats.mean_relative_std_error},
-                        {"mean_std_error", r.stats.mean_std_error}};
-            write_image(out / cat("reference_", n, ".exr"), ref);
-        }
-        references[std::to_string(n)] = ref_info;
+        const auto ref_path = args.get("--reference");
+        const SweepReference reference = ref_path && n == def.lightmap ? reference_from_file(*ref_path, scene, n)
+                                                                       : traced_reference(scene, ref_options, n, cache_dir);
+        const FloatImage& ref = reference.lightmap;
+        if (!ref_path || n != def.lightmap) write_image(out / cat("reference_", n, ".exr"), ref);
+        references[std::to_string(n)] = reference.info;
         const std::vector<std::uint8_t> mask = reference_mask(ref);
 
         GpuScene gpu(scene);
@@ -232,6 +257,7 @@ int run_bench_sweep(int argc, char** argv) {
             for (const auto& [name, t] : stats.stages) row.stages[name] = {{"cpu_ms", t.cpu_ms}, {"gpu_ms", t.gpu_ms}};
             const FloatImage lm = baker->read_lightmap();
             row.err = lightmap_error(lm, ref, mask);
+            row.class_err = lightmap_error_by_class(lm, ref, mask, reference.classes);
             {
                 const LightmapGi gi(without_specular(lm));
                 renderer.set_gi(&gi);
@@ -275,6 +301,7 @@ int run_bench_sweep(int argc, char** argv) {
                 const ToneCurve curve = fit_tone_curve(default_lm);
                 const FloatImage q = quantised(default_lm, curve);
                 const LightmapError qerr = lightmap_error(q, ref, mask);
+                const std::vector<ClassError> qclass = lightmap_error_by_class(q, ref, mask, reference.classes);
                 const LightmapError qvct = lightmap_error(q, default_lm, mask);
                 for (const Setting& c : settings) {
                     if (c.crf < 0) continue;
@@ -288,6 +315,7 @@ int run_bench_sweep(int argc, char** argv) {
                     r.p_bytes = encoder.encode(moved_lm, false).size();
                     r.encode_ms = ms_since(te) / 2.0;
                     r.err = qerr;
+                    r.class_err = qclass;
                     r.codec_vs_vct = qvct;
                     r.full_wall += r.encode_ms;
                     r.full_cpu += r.encode_ms;
@@ -310,8 +338,8 @@ int run_bench_sweep(int argc, char** argv) {
     const std::vector<std::size_t> front = pareto_front(xs, ys);
     std::ofstream csv(out / "sweep.csv");
     csv << "group,label,lightmap,voxels,cones,bounces,crf,valid_texels,full_update_cpu_ms,full_update_gpu_ms,"
-           "full_update_wall_ms,frame_cpu_ms,frame_gpu_ms,rmse,relative_rmse,mean_relative_error,bias,mean_reference,"
-           "mean_vct,ssim_indirect,ssim_combined,key_frame_bytes,p_frame_bytes,encode_ms,pareto\n";
+           "full_update_wall_ms,frame_cpu_ms,frame_gpu_ms,rmse,relative_rmse,rmse_noise_corrected,"
+           "relative_rmse_noise_corrected,mean_relative_error,bias,mean_ratio,mean_reference,mean_vct,ssim_indirect,ssim_combined,key_frame_bytes,p_frame_bytes,encode_ms,pareto\n";
     nlohmann::json points = nlohmann::json::array();
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
@@ -319,7 +347,8 @@ int run_bench_sweep(int argc, char** argv) {
         csv << r.s.group << ",\"" << r.s.label() << "\"," << r.s.lightmap << "," << r.s.voxels << "," << r.s.cones << ","
             << r.s.bounces << "," << r.s.crf << "," << r.valid_texels << "," << r.full_cpu << "," << r.full_gpu << ","
             << r.full_wall << "," << r.frame_cpu << "," << r.frame_gpu << "," << r.err.rmse << "," << r.err.relative_rmse
-            << "," << r.err.mean_relative << "," << r.err.bias << "," << r.err.mean_reference << "," << r.err.mean_test
+            << "," << r.err.rmse_noise_corrected << "," << r.err.relative_rmse_noise_corrected << ","
+            << r.err.mean_relative << "," << r.err.bias << "," << r.err.mean_ratio << "," << r.err.mean_reference << "," << r.err.mean_test
             << "," << r.ssim_indirect << "," << r.ssim_combined << "," << r.key_bytes << "," << r.p_bytes << ","
             << r.encode_ms << "," << (on_front ? 1 : 0) << "\n";
         nlohmann::json p = {{"group", r.s.group}, {"label", r.s.label()}, {"lightmap", r.s.lightmap},
@@ -328,7 +357,8 @@ int run_bench_sweep(int argc, char** argv) {
                             {"full_update", {{"cpu_ms", r.full_cpu}, {"gpu_ms", r.full_gpu}, {"wall_ms", r.full_wall},
                                              {"stages", r.stages}}},
                             {"camera_frame", {{"cpu_ms", r.frame_cpu}, {"gpu_ms", r.frame_gpu}}},
-                            {"error", error_json(r.err)},
+                            {"error", lightmap_error_json(r.err)},
+                            {"classes", class_errors_json(r.class_err)},
                             {"ssim_indirect", r.ssim_indirect}, {"ssim_combined", r.ssim_combined},
                             {"pareto", on_front}};
         if (r.s.crf >= 0) {
@@ -336,7 +366,7 @@ int run_bench_sweep(int argc, char** argv) {
             p["key_frame_bytes"] = r.key_bytes;
             p["p_frame_bytes"] = r.p_bytes;
             p["encode_ms"] = r.encode_ms;
-            p["quantisation_error_vs_vct"] = error_json(r.codec_vs_vct);
+            p["quantisation_error_vs_vct"] = lightmap_error_json(r.codec_vs_vct);
             p["note"] = "error: tone curve + 8-bit + 4:2:0 without H.264 loss (no decoder in the CLI); the same for every crf";
         }
         points.push_back(p);

@@ -64,7 +64,7 @@ int run_bench_views(int argc, char** argv) {
     baker.run_frame(scheduler.plan({true, false, false}), {views[0].pose});
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const LightmapGi lightmap_gi(baker.lightmap());
-    const ScreenVctGi screen_gi(baker.grid(), baker.radiance(), baker.cones());
+    const ScreenVctGi screen_gi(baker.grid(), baker.radiance(), baker.cones(), baker.area_lights());
 
     nlohmann::json rows = nlohmann::json::array();
     std::ofstream csv(out / "views.csv");

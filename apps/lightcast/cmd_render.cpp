@@ -92,7 +92,7 @@ int run_render(int argc, char** argv) {
         }
     } else if (gi_mode == "screen-vct") {
         bake_now();
-        gi = std::make_unique<ScreenVctGi>(baker->grid(), baker->radiance(), baker->cones());
+        gi = std::make_unique<ScreenVctGi>(baker->grid(), baker->radiance(), baker->cones(), baker->area_lights());
     }
     renderer.set_gi(gi.get());
     const FloatImage image = renderer.render(camera, width, height);

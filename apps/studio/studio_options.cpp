@@ -55,10 +55,7 @@ Scene load_studio_scene(const std::string& spec, const std::vector<std::string>&
             throw UsageError(cat("--light \"", l, "\": ", e.what()));
         }
     }
-    if (scene.lights.empty() && !no_default_light) {
-        scene.lights.push_back(default_sun());
-        log_info(spec, ": no lights in the scene; added the default sun");
-    }
+    add_default_sun_if_unlit(scene, spec, no_default_light);
     log_info(spec, ": ", scene.meshes.size(), " meshes, ", scene.triangle_count(), " triangles, ",
              scene.lights.size(), " lights, ", scene.cameras.size(), " cameras");
     return scene;

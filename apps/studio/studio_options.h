@@ -32,7 +32,8 @@ void add_studio_options(ArgParser& args);
 StudioOptions studio_options_from_args(const ArgParser& args);
 
 // Loads a scene by path or builtin:NAME, adds `lights` (--light specs) and,
-// when it then has none, the default sun (unless `no_default_light`).
+// when it then has no punctual light and no emissive surface, the default
+// sun (unless `no_default_light`; add_default_sun_if_unlit()).
 // Throws SceneError / UsageError with a message naming the file or flag.
 Scene load_studio_scene(const std::string& spec, const std::vector<std::string>& lights, bool no_default_light);
 

@@ -1,5 +1,7 @@
 // Voxel cone tracing through the radiance volume: RGB is outgoing radiance
-// premultiplied by opacity, A is opacity. Level 0 (binding 4) is isotropic;
+// premultiplied by opacity, A is opacity. Level 0 keeps the front and back
+// side of each voxel's surface (bindings 4, 22; side axes at 23, see
+// gi/voxel_sides.glsl);
 // coarser levels are anisotropic, one volume per travel direction (+x, -x,
 // +y, -y, +z, -z at bindings 14..19, their level 0 = volume level 1): the mip
 // chain stands for the sparse octree of the paper. Used by the lightmap pass
@@ -11,7 +13,11 @@
 #define LC_MAX_CONES 32
 #endif
 
-layout(binding = 4) uniform sampler3D u_radiance;
+#include "gi/voxel_sides.glsl"
+
+layout(binding = 4) uniform sampler3D u_radiance;          // level 0, front sides
+layout(binding = 22) uniform sampler3D u_radiance_back;    // level 0, back sides
+layout(binding = 23) uniform sampler3D u_voxel_side_axis;  // the voxels' side axes
 layout(binding = 14) uniform sampler3D u_radiance_aniso[6];
 
 uniform vec3 u_grid_origin;      // world position of the volume's min corner
@@ -34,45 +40,112 @@ mat3 lc_tangent_frame(vec3 n) {
     return mat3(t, bt, n);
 }
 
+// One travel direction's volume at `level`: trilinear, but where the cell
+// holding the point is more opaque than the filtered value, that cell's own
+// value takes over (fully once it is opaque). Trilinear filtering alone
+// dilutes a wall with the empty cells beside it (a wall with nothing behind
+// it reads about 0.75 opaque): a cone crossing it in two steps kept a quarter
+// of its weight and left through it, so closed rooms lost light at every
+// gather; and next to a wall it mixes in the cell beyond, the other side's
+// light.
+vec4 lc_with_cell(vec4 filtered, vec4 cell) {
+    float w = clamp((cell.a - filtered.a) / max(1.0 - filtered.a, 1e-3), 0.0, 1.0);
+    return mix(filtered, cell, w);
+}
+
+// The centre of the cell of whole level `l` of the anisotropic volumes (their
+// level 0 is the grid's level 1) holding uvw: a filtered sample there reads
+// exactly that cell. The size comes from the grid, not textureSize():
+// llvmpipe answers that query with one level for a whole SIMD group, so
+// lanes at other levels got another cell and a texel's value depended on
+// which texels were traced with it.
+vec3 lc_cell_centre(vec3 uvw, float l) {
+    float size = max(floor(u_grid_size / u_voxel_size + 0.5) * exp2(-(l + 1.0)), 1.0);
+    return (floor(clamp(uvw, 0.0, 0.99999) * size) + 0.5) / size;
+}
+
+vec4 lc_sample_aniso(int volume, vec3 uvw, float level) {
+    float l = round(level);
+    vec3 c = lc_cell_centre(uvw, l);
+    // Constant indices into the sampler array keep every access uniform.
+    if (volume == 0) return lc_with_cell(textureLod(u_radiance_aniso[0], uvw, level), textureLod(u_radiance_aniso[0], c, l));
+    if (volume == 1) return lc_with_cell(textureLod(u_radiance_aniso[1], uvw, level), textureLod(u_radiance_aniso[1], c, l));
+    if (volume == 2) return lc_with_cell(textureLod(u_radiance_aniso[2], uvw, level), textureLod(u_radiance_aniso[2], c, l));
+    if (volume == 3) return lc_with_cell(textureLod(u_radiance_aniso[3], uvw, level), textureLod(u_radiance_aniso[3], c, l));
+    if (volume == 4) return lc_with_cell(textureLod(u_radiance_aniso[4], uvw, level), textureLod(u_radiance_aniso[4], c, l));
+    return lc_with_cell(textureLod(u_radiance_aniso[5], uvw, level), textureLod(u_radiance_aniso[5], c, l));
+}
+
 // The volume as seen by a cone travelling along `dir`, at level `lod`.
+vec4 lc_sample_base(vec3 uvw, vec3 dir) {
+    return lc_facing_side(textureLod(u_radiance, uvw, 0.0), textureLod(u_radiance_back, uvw, 0.0).rgb,
+                          textureLod(u_voxel_side_axis, uvw, 0.0), dir);
+}
+
 vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
-    if (lod <= 0.0) return textureLod(u_radiance, uvw, 0.0);
+    if (lod <= 0.0) return lc_sample_base(uvw, dir);
     float level = max(lod - 1.0, 0.0);
     vec3 w = dir * dir;
-    vec4 x = dir.x >= 0.0 ? textureLod(u_radiance_aniso[0], uvw, level) : textureLod(u_radiance_aniso[1], uvw, level);
-    vec4 y = dir.y >= 0.0 ? textureLod(u_radiance_aniso[2], uvw, level) : textureLod(u_radiance_aniso[3], uvw, level);
-    vec4 z = dir.z >= 0.0 ? textureLod(u_radiance_aniso[4], uvw, level) : textureLod(u_radiance_aniso[5], uvw, level);
-    vec4 coarse = w.x * x + w.y * y + w.z * z;
-    return lod < 1.0 ? mix(textureLod(u_radiance, uvw, 0.0), coarse, lod) : coarse;
+    vec4 x = dir.x >= 0.0 ? lc_sample_aniso(0, uvw, level) : lc_sample_aniso(1, uvw, level);
+    vec4 y = dir.y >= 0.0 ? lc_sample_aniso(2, uvw, level) : lc_sample_aniso(3, uvw, level);
+    vec4 z = dir.z >= 0.0 ? lc_sample_aniso(4, uvw, level) : lc_sample_aniso(5, uvw, level);
+    // Radiance blends by dir^2. Opacity does not: each axis volume's
+    // transmittance is what a ray along that axis keeps, and a ray crossing
+    // a wall obliquely crosses it along every axis at once, so transmittances
+    // combine as a weighted geometric mean. (The arithmetic mean left a wall
+    // crossed at 45 degrees half transparent: cones in a closed box lost a
+    // third of the light they should gather.)
+    vec3 t = max(vec3(1.0) - vec3(x.a, y.a, z.a), vec3(1e-4));
+    float alpha = 1.0 - exp(dot(w, log(t)));
+    float mean_alpha = dot(w, vec3(x.a, y.a, z.a));
+    vec3 rgb = w.x * x.rgb + w.y * y.rgb + w.z * z.rgb;
+    vec4 coarse = vec4(mean_alpha > 1e-6 ? rgb * (alpha / mean_alpha) : vec3(0.0), alpha);
+    return lod < 1.0 ? mix(lc_sample_base(uvw, dir), coarse, lod) : coarse;
 }
 
 // Front-to-back accumulation along one cone. Returns premultiplied radiance
 // in rgb and accumulated occlusion in a.
 //
 // `surface_p`, `surface_n`: the surface the cone leaves (n = 0: none). A sample
-// at level L filters cells 2^L voxels wide, so an oblique cone's footprint
-// soon takes in the surface's own voxels (a floor's cones see the floor, lit
-// or dark, and stop there). Oblique cones (axis more than ~45 degrees off the
-// normal, dot(dir, n) <= LC_CLEARANCE_COS) lift each sample along the normal
-// until its filtered footprint (one cell plus one voxel of surface thickness)
-// stays above the surface's tangent plane. The cones near the normal are left
-// alone: their cone clears the plane by geometry, only the mip filter touches
-// it, and lifting them too lets their coarse samples, next to a thin wall,
-// average in the other side's voxels (the leak test rises from 0.019 to 0.027).
+// at level L filters cells 2^L voxels wide (trilinear: about one cell either
+// side), so near its origin a cone's footprint takes in the surface it leaves:
+// a lit floor sees its own light, a dark ceiling is blocked by its own voxels.
+// A trilinear sample at height h reads cells whose centres lie up to one cell
+// below it, and such a cell reaches half a cell further down: the sample
+// clears the surface when h >= 1.5 cells + one voxel of surface thickness
+// (LC_CLEAR_CELLS). Two ways to get there, both bounded:
+// - oblique cones (axis more than ~45 degrees off the normal, dot(dir, n) <=
+//   LC_CLEARANCE_COS) lift the sample along the normal, by at most the
+//   distance it has travelled (the cone bends by 45 degrees at most): their
+//   footprint grows faster than their height;
+// - every cone samples no coarser a level than clears the plane at the height
+//   it may reach, with steps to match.
+// Unbounded lifts moved samples a whole coarse cell further out, past thin
+// walls and ceilings: light leaked in (leak test 0.027) and, in a closed
+// box, cones left through the ceiling (the furnace gathered 64 % of Le).
 const float LC_CLEARANCE_COS = 0.7;
+const float LC_CLEAR_CELLS = 1.5;
 vec4 lc_trace_cone_from(vec3 origin, vec3 dir, float tan_half, float max_distance, vec3 surface_p, vec3 surface_n) {
     vec3 color = vec3(0.0);
     float occlusion = 0.0;
     float d = u_voxel_size;
-    bool clear_surface = dot(surface_n, surface_n) > 0.0 && dot(dir, surface_n) <= LC_CLEARANCE_COS;
+    bool has_surface = dot(surface_n, surface_n) > 0.0;
+    bool lift = has_surface && dot(dir, surface_n) <= LC_CLEARANCE_COS;
     while (d < max_distance && occlusion < 0.995) {
         float diameter = max(u_voxel_size, 2.0 * tan_half * d);
-        float lod = log2(diameter / u_voxel_size);
         vec3 q = origin + dir * d;
-        if (clear_surface && lod > 0.0) {
-            float cell = u_voxel_size * exp2(ceil(min(lod, u_max_lod)));
-            float need = cell + u_voxel_size;
-            float h = dot(q - surface_p, surface_n);
+        float h = dot(q - surface_p, surface_n);
+        if (has_surface) {
+            // The coarsest whole level whose cell clears the plane from the
+            // highest point this sample may be lifted to.
+            float reach = lift ? h + d : h;
+            float clear_cells = max((reach - u_voxel_size) / LC_CLEAR_CELLS, u_voxel_size) / u_voxel_size;
+            float cell = exp2(ceil(log2(diameter / u_voxel_size)));
+            if (cell > clear_cells) diameter = u_voxel_size * exp2(floor(log2(clear_cells)));
+        }
+        float lod = log2(diameter / u_voxel_size);
+        if (lift && lod > 0.0) {
+            float need = LC_CLEAR_CELLS * u_voxel_size * exp2(ceil(min(lod, u_max_lod))) + u_voxel_size;
             if (h < need) q += surface_n * (need - h);
         }
         vec3 uvw = (q - u_grid_origin) / u_grid_size;

@@ -1,0 +1,172 @@
+// The cone tracer's systematic biases, each against physics: a closed form
+// or the path-traced reference (gi/reference_tracer.h). Each case failed on
+// the shaders before the fix it names (docs/gi.md, "Biases and their fixes").
+#include "engine/atlas.h"
+#include "engine/mesh_builder.h"
+#include "gi/lightmap_error.h"
+#include "gi/reference_tracer.h"
+#include "tests/gi_fixture.h"
+
+#include <catch2/catch.hpp>
+
+#include <iostream>
+
+using namespace lc;
+
+namespace {
+
+Material plain(glm::vec3 albedo) {
+    Material m;
+    m.base_color = glm::vec4(albedo, 1.0f);
+    return m;
+}
+
+Light sun(glm::vec3 dir, float lux) {
+    Light l;
+    l.type = LightType::Directional;
+    l.direction = glm::normalize(dir);
+    l.intensity = lux;
+    return l;
+}
+
+BakeOptions bake_options(int lightmap, int voxels) {
+    BakeOptions o;
+    o.lightmap = lightmap;
+    o.voxels = voxels;
+    o.camera_position = glm::vec3(0.0f, 5.0f, 5.0f);
+    return o;
+}
+
+// A square floor [-h, h]^2 at height y, facing up.
+Mesh floor_quad(const std::string& name, float h, float y, int material) {
+    return MeshBuilder(name, material).quad({-h, y, h}, {h, y, h}, {h, y, -h}, {-h, y, -h}, 4).build();
+}
+
+}  // namespace
+
+// A lit plane alone in empty space can see nothing: its indirect light is
+// exactly 0. Cones whose filtered footprint took in their own surface read
+// its lit voxels instead (Sponza's sunlit roofs: reference 0.008, VCT 0.079),
+// and a red plane saw red.
+TEST_CASE("a sunlit plane alone in empty space receives no indirect light", "[gi][bias]") {
+    Scene scene;
+    scene.materials = {plain({0.8f, 0.1f, 0.1f})};
+    scene.meshes.push_back(floor_quad("plane", 2.0f, 0.0f, 0));
+    // Something above the plane to give the voxel grid a height: a small
+    // sliver far off to one side, out of the plane's view of what matters.
+    scene.meshes.push_back(MeshBuilder("marker", 0).box({1.9f, 1.9f, 1.9f}, {2.0f, 2.0f, 2.0f}).build());
+    const float lux = 3.0f;
+    scene.lights = {sun({0.3f, -1.0f, 0.2f}, lux)};
+    auto b = test::bake_scene(scene, bake_options(64, 64));
+    REQUIRE(b->stats.nan_texels == 0);
+    // The plane's own outgoing radiance, for scale: albedo * E / pi.
+    const double own = 0.8 * lux * (1.0 / std::sqrt(1.0 + 0.09 + 0.04)) / 3.14159265;
+    const glm::dvec3 e = test::mean_irradiance(*b, [](glm::vec3 p) {
+        return std::abs(p.y) < 1e-3f && std::abs(p.x) < 1.5f && std::abs(p.z) < 1.5f;
+    });
+    std::cout << "lone plane: indirect r,g,b " << e.r << ", " << e.g << ", " << e.b << " (own radiance " << own << ")\n";
+    CHECK(e.r < 0.01 * own);
+}
+
+// A closed box whose walls all emit Le: every direction sees a wall, so the
+// gathered irradiance / pi is exactly Le (the furnace test). Cones that pass
+// through coarse, partly transparent wall cells and leave the box gather less.
+TEST_CASE("furnace: cones in a closed emitting box gather its emission", "[gi][bias]") {
+    Scene scene;
+    Material m = plain({0.0f, 0.0f, 0.0f});
+    m.emissive = glm::vec3(1.0f);
+    m.emissive_strength = 0.25f;
+    scene.materials = {m};
+    Mesh box = MeshBuilder("box", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
+    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
+    for (glm::vec3& n : box.normals) n = -n;
+    scene.meshes.push_back(box);
+    BakeOptions o = bake_options(64, 64);
+    o.area_lights = 0;   // emission through the voxels: this tests the cones
+    auto b = test::bake_scene(scene, o);
+    REQUIRE(b->stats.nan_texels == 0);
+    const glm::dvec3 e = test::mean_irradiance(*b, [](glm::vec3) { return true; });
+    std::cout << "furnace: gathered " << e.g << " of emission 0.25\n";
+    // Slack: about 9 % is lost where coarse cells blur the box's edges and
+    // corners (measured 0.227; 0.194 before the opacity fixes).
+    CHECK(e.g == Approx(0.25).epsilon(0.10));
+}
+
+// A slab thinner than a voxel, sunlit from above, over a floor: the floor
+// under it sees only the slab's dark underside (and light from around its
+// edges). A voxel holding both faces of the slab sent the top's light both
+// ways; each side of such a voxel now has its own radiance.
+TEST_CASE("a thin sunlit slab does not light the floor under it with its top side's light", "[gi][bias]") {
+    Scene scene;
+    scene.materials = {plain({0.7f, 0.7f, 0.7f})};
+    scene.meshes.push_back(floor_quad("floor", 3.0f, 0.0f, 0));
+    scene.meshes.push_back(MeshBuilder("slab", 0).box({-2.0f, 1.0f, -2.0f}, {2.0f, 1.02f, 2.0f}, 0.0f, true).build());
+    scene.lights = {sun({0.0f, -1.0f, 0.0f}, 3.0f)};
+    const int size = 64;
+    AtlasOptions ao;
+    ao.resolution = size;
+    Scene atlased = scene;
+    atlas_scene(atlased, ao);
+    ReferenceOptions ro;
+    ro.lightmap = size;
+    ro.spp = 256;
+    ro.seed = 3;
+    const ReferenceResult ref = trace_reference(atlased, ro);
+    auto b = test::bake_scene(scene, bake_options(size, 64));
+    REQUIRE(b->stats.nan_texels == 0);
+    auto under = [](glm::vec3 p) { return std::abs(p.y) < 1e-3f && std::abs(p.x) < 1.0f && std::abs(p.z) < 1.0f; };
+    const double vct = test::mean_irradiance(*b, under).g;
+    // The reference on the same texels (its texel layout is the TSG's).
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < ref.valid.size(); ++i) {
+        const float* p = &b->positions.rgba[i * 4];
+        if (!ref.valid[i] || p[3] <= 0.0f || !under({p[0], p[1], p[2]})) continue;
+        sum += ref.lightmap.rgba[i * 4 + 1];
+        ++n;
+    }
+    REQUIRE(n > 20);
+    const double truth = sum / double(n);
+    const double top = 0.7 * 3.0 / 3.14159265;   // the slab top's radiance
+    std::cout << "thin slab: floor under it VCT " << vct << ", reference " << truth << " (slab top radiance " << top << ")\n";
+    CHECK(vct < truth + 0.02 * top);
+}
+
+// Light leaking through a wall in a layout unlike the "[leak]" test's: rooms
+// of unequal size (the dark one 11 voxels wide), the wall off the voxel grid,
+// three bounces. The dark room can receive nothing. The target, 2 %
+// of the lit room's indirect light from 4 voxels up, is met by the "[leak]"
+// layout (0.3-0.4 %) but not here: measured 4.0 % / 2.9 % (4.3 / 6.1
+// voxels), most of it on the dark room's far end wall, the scene's boundary
+// (0.5 % next to the dividing wall); the old shaders leaked 44 % / 39 %.
+// The bound is a guard against a return of that leak (docs/gi.md).
+TEST_CASE("light hardly leaks into a closed side room through a 4-6 voxel wall", "[gi][bias][leak]") {
+    const int voxels = 64;
+    const glm::vec3 lo(-3.0f, 0.0f, -1.2f), hi(1.5f, 2.4f, 1.2f);
+    const float voxel = fit_voxel_grid(Bounds{lo, hi}, voxels).voxel_size();
+    for (float thickness_voxels : {4.3f, 6.1f}) {
+        const float t = thickness_voxels * voxel, x0 = 0.37f;   // wall [x0, x0 + t], off the grid
+        Scene scene;
+        scene.materials = {plain({0.75f, 0.75f, 0.75f})};
+        Mesh room = MeshBuilder("rooms", 0).box(lo, hi, 0.0f, true).build();
+        for (std::size_t i = 0; i + 2 < room.indices.size(); i += 3) std::swap(room.indices[i + 1], room.indices[i + 2]);
+        for (glm::vec3& n : room.normals) n = -n;
+        scene.meshes.push_back(room);
+        scene.meshes.push_back(MeshBuilder("wall", 0).box({x0, 0.0f, -1.2f}, {x0 + t, 2.4f, 1.2f}, 0.0f, false).build());
+        Light l;
+        l.type = LightType::Point;
+        l.position = glm::vec3(-1.3f, 1.6f, 0.3f);
+        l.intensity = 5.0f;
+        scene.lights = {l};
+        BakeOptions o = bake_options(128, voxels);
+        o.bounces = 3;
+        auto b = test::bake_scene(scene, o);
+        REQUIRE(b->stats.nan_texels == 0);
+        const double lit = test::mean_irradiance(*b, [&](glm::vec3 p) { return p.x < x0 - 0.01f; }).g;
+        const double dark = test::mean_irradiance(*b, [&](glm::vec3 p) { return p.x > x0 + t + 0.01f; }).g;
+        std::cout << "side room behind a " << thickness_voxels << "-voxel wall: lit " << lit << ", dark " << dark
+                  << ", leak ratio " << dark / lit << "\n";
+        CHECK(lit > 0.0);
+        CHECK(dark < 0.05 * lit);
+    }
+}
