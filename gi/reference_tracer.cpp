@@ -957,6 +957,38 @@ std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int reso
                            [&] { return PathTracer(rays, emitters, no_lights, options, eps); });
 }
 
+struct InsideTest::Rays {
+    explicit Rays(const Scene& scene) : scene(scene) {}
+    RayScene scene;
+};
+
+InsideTest::InsideTest(const Scene& scene) : rays_(std::make_unique<Rays>(scene)) {}
+InsideTest::~InsideTest() = default;
+
+bool InsideTest::inside(glm::vec3 p) const {
+    constexpr int kRays = 32;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    int back = 0;
+    for (int i = 0; i < kRays; ++i) {
+        // A spherical Fibonacci set: directions spread evenly, the same every call.
+        const float z = 1.0f - (2.0f * i + 1.0f) / kRays, r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        const float phi = 2.39996323f * i;
+        const glm::vec3 dir(r * std::cos(phi), r * std::sin(phi), z);
+        RTCRayHit rh{};
+        rh.ray.org_x = p.x; rh.ray.org_y = p.y; rh.ray.org_z = p.z;
+        rh.ray.dir_x = dir.x; rh.ray.dir_y = dir.y; rh.ray.dir_z = dir.z;
+        rh.ray.tfar = kInf;
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(rays_->scene.get(), &ctx, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+        back += glm::dot(dir, rays_->scene.mesh(rh.hit.geomID).face_normal[rh.hit.primID]) > 0.0f;
+    }
+    return 2 * back > kRays;
+}
+
 std::vector<std::uint8_t> reference_mask(const FloatImage& reference) {
     std::vector<std::uint8_t> mask(std::size_t(reference.width) * reference.height, 0);
     for (std::size_t i = 0; i < mask.size() && i * 4 + 3 < reference.rgba.size(); ++i)

@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,20 @@ ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& opti
 // set of cosine-distributed rays from its point leave the scene, else
 // interior. The scene must be atlased.
 std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int resolution);
+
+// Whether points lie inside closed geometry, by the tracer's "buried" rule:
+// more than half of a fixed set of rays from the point first hit back faces.
+// For placing benchmark cameras; builds the Embree scene once.
+class InsideTest {
+public:
+    explicit InsideTest(const Scene& scene);
+    ~InsideTest();
+    bool inside(glm::vec3 p) const;
+
+private:
+    struct Rays;
+    std::unique_ptr<Rays> rays_;
+};
 
 // The validity mask a reference EXR carries in A (A >= 0 where valid).
 std::vector<std::uint8_t> reference_mask(const FloatImage& reference);

@@ -4,7 +4,9 @@
 #include "engine/atlas.h"
 #include "engine/gpu_scene.h"
 #include "engine/light_set.h"
+#include "engine/mesh_builder.h"
 #include "gi/lightmap_baker.h"
+#include "gi/reference_tracer.h"
 #include "tests/gl_fixture.h"
 
 #include <memory>
@@ -60,6 +62,23 @@ glm::dvec3 mean_irradiance(const BakedScene& b, Predicate where, std::size_t* co
     }
     if (count) *count = n;
     return n ? sum / double(n) : sum;
+}
+
+// A closed room seen from inside: the six faces of [lo, hi], facing inwards.
+inline Mesh inward_box(const std::string& name, glm::vec3 lo, glm::vec3 hi, int material) {
+    Mesh m = MeshBuilder(name, material).box(lo, hi, 0.0f, true).build();
+    for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+    for (glm::vec3& n : m.normals) n = -n;
+    return m;
+}
+
+// The path-traced reference of `scene` on the atlas bake_scene() gives it at
+// options.lightmap (same texels as the bake).
+inline ReferenceResult reference_for(Scene scene, const ReferenceOptions& options) {
+    AtlasOptions atlas;
+    atlas.resolution = options.lightmap;
+    atlas_scene(scene, atlas);
+    return trace_reference(scene, options);
 }
 
 inline std::size_t non_finite_values(const FloatImage& img) {

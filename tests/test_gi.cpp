@@ -21,11 +21,6 @@ using namespace lc;
 
 namespace {
 
-void flip_inward(Mesh& m) {
-    for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
-    for (glm::vec3& n : m.normals) n = -n;
-}
-
 Material grey(float albedo) {
     Material m;
     m.base_color = glm::vec4(glm::vec3(albedo), 1.0f);
@@ -38,13 +33,6 @@ Light point_light(glm::vec3 p, float intensity) {
     l.position = p;
     l.intensity = intensity;
     return l;
-}
-
-// A closed room seen from inside: six inward-facing walls.
-Mesh inward_box(const std::string& name, glm::vec3 lo, glm::vec3 hi, int material) {
-    Mesh m = MeshBuilder(name, material).box(lo, hi, 0.0f, true).build();
-    flip_inward(m);
-    return m;
 }
 
 BakeOptions small_bake(int lightmap = 128, int voxels = 64) {
@@ -107,7 +95,7 @@ TEST_CASE("closed white box: bounces grow towards the geometric-series limit, ne
     const float albedo = 0.5f;
     Scene scene;
     scene.materials = {grey(albedo)};
-    scene.meshes.push_back(inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
+    scene.meshes.push_back(test::inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
     scene.lights = {point_light({0.2f, 1.1f, -0.1f}, 2.0f)};
     std::vector<double> mean;
     for (int bounces = 1; bounces <= 4; ++bounces) {
@@ -139,7 +127,7 @@ TEST_CASE("light leaking through walls 0.5 to 4 voxels thick", "[gi][leak]") {
         const float t = thickness_voxels * voxel;
         Scene scene;
         scene.materials = {grey(0.7f)};
-        scene.meshes.push_back(inward_box("rooms", lo, hi, 0));
+        scene.meshes.push_back(test::inward_box("rooms", lo, hi, 0));
         scene.meshes.push_back(MeshBuilder("wall", 0).box({-t / 2, 0, -1}, {t / 2, 2, 1}, 0.0f, false).build());
         scene.lights = {point_light({-1.0f, 1.0f, 0.0f}, 4.0f)};
         auto b = test::bake_scene(scene, small_bake(128, voxels));

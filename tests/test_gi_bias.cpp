@@ -1,10 +1,6 @@
 // The cone tracer's systematic biases, each against physics: a closed form
 // or the path-traced reference (gi/reference_tracer.h). Each case failed on
 // the shaders before the fix it names (docs/gi.md, "Biases and their fixes").
-#include "engine/atlas.h"
-#include "engine/mesh_builder.h"
-#include "gi/lightmap_error.h"
-#include "gi/reference_tracer.h"
 #include "tests/gi_fixture.h"
 
 #include <catch2/catch.hpp>
@@ -77,10 +73,7 @@ TEST_CASE("furnace: cones in a closed emitting box gather its emission", "[gi][b
     m.emissive = glm::vec3(1.0f);
     m.emissive_strength = 0.25f;
     scene.materials = {m};
-    Mesh box = MeshBuilder("box", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
-    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
-    for (glm::vec3& n : box.normals) n = -n;
-    scene.meshes.push_back(box);
+    scene.meshes.push_back(test::inward_box("box", {-1, 0, -1}, {1, 2, 1}, 0));
     BakeOptions o = bake_options(64, 64);
     o.area_lights = 0;   // emission through the voxels: this tests the cones
     auto b = test::bake_scene(scene, o);
@@ -103,15 +96,11 @@ TEST_CASE("a thin sunlit slab does not light the floor under it with its top sid
     scene.meshes.push_back(MeshBuilder("slab", 0).box({-2.0f, 1.0f, -2.0f}, {2.0f, 1.02f, 2.0f}, 0.0f, true).build());
     scene.lights = {sun({0.0f, -1.0f, 0.0f}, 3.0f)};
     const int size = 64;
-    AtlasOptions ao;
-    ao.resolution = size;
-    Scene atlased = scene;
-    atlas_scene(atlased, ao);
     ReferenceOptions ro;
     ro.lightmap = size;
     ro.spp = 256;
     ro.seed = 3;
-    const ReferenceResult ref = trace_reference(atlased, ro);
+    const ReferenceResult ref = test::reference_for(scene, ro);
     auto b = test::bake_scene(scene, bake_options(size, 64));
     REQUIRE(b->stats.nan_texels == 0);
     auto under = [](glm::vec3 p) { return std::abs(p.y) < 1e-3f && std::abs(p.x) < 1.0f && std::abs(p.z) < 1.0f; };
@@ -148,10 +137,7 @@ TEST_CASE("light hardly leaks into a closed side room through a 4-6 voxel wall",
         const float t = thickness_voxels * voxel, x0 = 0.37f;   // wall [x0, x0 + t], off the grid
         Scene scene;
         scene.materials = {plain({0.75f, 0.75f, 0.75f})};
-        Mesh room = MeshBuilder("rooms", 0).box(lo, hi, 0.0f, true).build();
-        for (std::size_t i = 0; i + 2 < room.indices.size(); i += 3) std::swap(room.indices[i + 1], room.indices[i + 2]);
-        for (glm::vec3& n : room.normals) n = -n;
-        scene.meshes.push_back(room);
+        scene.meshes.push_back(test::inward_box("rooms", lo, hi, 0));
         scene.meshes.push_back(MeshBuilder("wall", 0).box({x0, 0.0f, -1.2f}, {x0 + t, 2.4f, 1.2f}, 0.0f, false).build());
         Light l;
         l.type = LightType::Point;

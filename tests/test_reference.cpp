@@ -1,5 +1,6 @@
 // The path-traced reference (gi/reference_tracer) and the lightmap error
 // metric (gi/lightmap_error). Each test prints what it measures.
+#include "apps/common/experiments.h"
 #include "engine/atlas.h"
 #include "engine/mesh_builder.h"
 #include "engine/scene_loader.h"
@@ -571,4 +572,23 @@ TEST_CASE("lightmap_error: exact numbers on hand-made images", "[reference-gt]")
     small.width = 1;
     CHECK_THROWS_WITH(lightmap_error(small, ref, mask), Catch::Contains("sizes differ"));
     CHECK_THROWS_WITH(lightmap_error(vct, ref, {1, 1}), Catch::Contains("mask has 2 entries for 4 texels"));
+}
+
+TEST_CASE("inside test: points within closed geometry, and benchmark views never start there", "[reference-gt]") {
+    Scene scene;
+    Material m;
+    scene.materials = {m};
+    scene.meshes.push_back(MeshBuilder("block", 0).box({0, 0, 0}, {1, 1, 1}, 0.0f, true).build());
+    scene.meshes.push_back(test::inward_box("room", {-3, -1, -3}, {3, 3, 3}, 0));
+    const InsideTest solid(scene);
+    CHECK(solid.inside({0.5f, 0.5f, 0.5f}));     // in the block
+    CHECK_FALSE(solid.inside({2.0f, 0.5f, 0.5f}));   // in the room, beside it
+
+    // builtin:cornell's fourth view used to stand inside the tall block.
+    const Scene cornell = load_scene("builtin:cornell");
+    const InsideTest cornell_solid(cornell);
+    for (const ExperimentView& v : experiment_views(cornell, cornell.cameras.at(0), 6, 16.0f / 9.0f)) {
+        INFO(v.name);
+        CHECK_FALSE(cornell_solid.inside(v.pose.position));
+    }
 }

@@ -2,6 +2,7 @@
 #include "apps/common/svg_plot.h"
 
 #include "apps/common/cli_args.h"
+#include "gi/reference_tracer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -75,6 +76,7 @@ double ssim_luminance(const FloatImage& test, const FloatImage& reference) {
 
 std::vector<ExperimentView> experiment_views(const Scene& scene, const Camera& first, int count, float aspect) {
     std::vector<ExperimentView> views;
+    const InsideTest solid(scene);
     views.push_back({first.name.empty() ? "camera" : "camera '" + first.name + "'",
                      pose_looking_at(0.0, first.position, first.position + first.forward, first.yfov, aspect)});
     const Bounds b = scene.bounds();
@@ -84,8 +86,11 @@ std::vector<ExperimentView> experiment_views(const Scene& scene, const Camera& f
         const float az = 6.2831853f * (k - 1) / std::max(count - 1, 1) + 0.3f;
         const glm::vec3 dir(std::cos(az), 0.0f, std::sin(az));
         const float h = (k % 2 ? -0.15f : 0.1f) * ext.y;
-        const glm::vec3 eye = c - dir * (0.3f * r) + glm::vec3(0.0f, h, 0.0f);
+        glm::vec3 eye = c - dir * (0.3f * r) + glm::vec3(0.0f, h, 0.0f);
         const glm::vec3 target = c + dir * r + glm::vec3(0.0f, h - 0.2f * ext.y, 0.0f);
+        // An eye inside geometry (builtin:cornell's tall block) sees only the
+        // inside of a solid: step it back along the view until it is out.
+        for (int step = 0; step < 20 && solid.inside(eye); ++step) eye -= dir * (0.05f * r);
         std::ostringstream name;
         name << "azimuth " << std::lround(glm::degrees(az)) << " deg, height " << std::setprecision(3)
              << (eye.y - b.min.y) / std::max(ext.y, 1e-6f) << " of the bounds";

@@ -1,8 +1,7 @@
 // Voxel cone tracing through the radiance volume: RGB is outgoing radiance
 // premultiplied by opacity, A is opacity. Level 0 keeps the front and back
 // side of each voxel's surface (bindings 4, 22; side axes at 23, see
-// gi/voxel_sides.glsl);
-// coarser levels are anisotropic, one volume per travel direction (+x, -x,
+// gi/voxel_sides.glsl); coarser levels are anisotropic, one volume per travel direction (+x, -x,
 // +y, -y, +z, -z at bindings 14..19, their level 0 = volume level 1): the mip
 // chain stands for the sparse octree of the paper. Used by the lightmap pass
 // and by the per-pixel screen-vct reference, so both trace identical cones.
@@ -40,17 +39,17 @@ mat3 lc_tangent_frame(vec3 n) {
     return mat3(t, bt, n);
 }
 
-// One travel direction's volume at `level`: trilinear, but where the cell
-// holding the point is more opaque than the filtered value, that cell's own
-// value takes over (fully once it is opaque). Trilinear filtering alone
-// dilutes a wall with the empty cells beside it (a wall with nothing behind
-// it reads about 0.75 opaque): a cone crossing it in two steps kept a quarter
-// of its weight and left through it, so closed rooms lost light at every
-// gather; and next to a wall it mixes in the cell beyond, the other side's
-// light.
+// One travel direction's volume at `level`: trilinear, but at least as
+// opaque as the cell the point lies in (the colour stays the filtered one, so
+// the result stays smooth). Trilinear filtering alone dilutes a wall with the
+// empty cells beside it (a wall with nothing behind it reads about 0.75
+// opaque): a cone crossing it in two steps kept a quarter of its weight and
+// left through it, so closed rooms lost light at every gather. (Letting the
+// cell's own colour take over as well leaked a little less into a side room,
+// 4.0 against 4.5 %, but showed every coarse cell as a block.)
 vec4 lc_with_cell(vec4 filtered, vec4 cell) {
-    float w = clamp((cell.a - filtered.a) / max(1.0 - filtered.a, 1e-3), 0.0, 1.0);
-    return mix(filtered, cell, w);
+    float alpha = max(filtered.a, cell.a);
+    return vec4(filtered.a > 1e-6 ? filtered.rgb * (alpha / filtered.a) : cell.rgb, alpha);
 }
 
 // The centre of the cell of whole level `l` of the anisotropic volumes (their
@@ -76,12 +75,13 @@ vec4 lc_sample_aniso(int volume, vec3 uvw, float level) {
     return lc_with_cell(textureLod(u_radiance_aniso[5], uvw, level), textureLod(u_radiance_aniso[5], c, l));
 }
 
-// The volume as seen by a cone travelling along `dir`, at level `lod`.
+// Level 0 as a cone travelling along `dir` sees it: each voxel's side facing it.
 vec4 lc_sample_base(vec3 uvw, vec3 dir) {
     return lc_facing_side(textureLod(u_radiance, uvw, 0.0), textureLod(u_radiance_back, uvw, 0.0).rgb,
                           textureLod(u_voxel_side_axis, uvw, 0.0), dir);
 }
 
+// The volume as seen by a cone travelling along `dir`, at level `lod`.
 vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
     if (lod <= 0.0) return lc_sample_base(uvw, dir);
     float level = max(lod - 1.0, 0.0);
