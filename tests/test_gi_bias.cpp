@@ -80,8 +80,8 @@ TEST_CASE("furnace: cones in a closed emitting box gather its emission", "[gi][b
     REQUIRE(b->stats.nan_texels == 0);
     const glm::dvec3 e = test::mean_irradiance(*b, [](glm::vec3) { return true; });
     std::cout << "furnace: gathered " << e.g << " of emission 0.25\n";
-    // Slack: about 9 % is lost where coarse cells blur the box's edges and
-    // corners (measured 0.227; 0.194 before the opacity fixes).
+    // Slack: about 6 % is lost where coarse cells blur the box's edges and
+    // corners (measured 0.235; 0.194 before the opacity fixes).
     CHECK(e.g == Approx(0.25).epsilon(0.10));
 }
 
@@ -125,7 +125,7 @@ TEST_CASE("a thin sunlit slab does not light the floor under it with its top sid
 // of unequal size (the dark one 11 voxels wide), the wall off the voxel grid,
 // three bounces. The dark room can receive nothing. The issue's target, 2 %
 // of the lit room's indirect light from 4 voxels up, is met by the "[leak]"
-// layout (0.3-0.4 %) but not here: measured 4.0 % / 2.9 % (4.3 / 6.1
+// layout (0.5-0.6 %) but not here: measured 4.5 % / 3.3 % (4.3 / 6.1
 // voxels), most of it on the dark room's far end wall, the scene's boundary
 // (0.5 % next to the dividing wall); the old shaders leaked 44 % / 39 %.
 // The bound is a guard against a return of that leak (docs/gi.md).
