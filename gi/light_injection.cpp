@@ -46,9 +46,7 @@ void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, const 
         program_.set("u_voxel_resolution", grid_.resolution);
         program_.set("u_direct", direct ? 1 : 0);
         lights.bind();
-        program_.set("u_area", area_lights ? 1 : 0);
-        if (area_lights) area_lights->bind();
-        else empty_area_lights_.bind();   // the block must be bound even when unused
+        (area_lights ? *area_lights : empty_area_lights_).bind();   // the block must be bound even when unused
         glBindTextureUnit(10, voxels.albedo_opacity());
         glBindTextureUnit(11, voxels.normal());
         glBindTextureUnit(12, voxels.emission());

@@ -1,17 +1,19 @@
 // Light injection: fills the radiance volume (RGBA16F, premultiplied
 // radiance + opacity) from the voxels, the lights' shadow maps, the area
 // lights (emissive surfaces), emission and bounced light, then builds its
-// anisotropic mips (VoxelGrid::levels() levels in all). Redone only when lights or geometry change (or after a bounce).
+// anisotropic mips (VoxelGrid::levels() levels in all). Redone only when
+// lights or geometry change (or after a bounce).
 #pragma once
 
 #include "engine/light_set.h"
-#include "gi/area_light_set.h"
 #include "engine/stage_timer.h"
+#include "gi/area_light_set.h"
 #include "gi/voxelizer.h"
 
 namespace lc {
 
-// What cone tracing reads: the isotropic level 0 and, for levels 1.., one
+// What cone tracing reads: level 0 per side of each voxel's surface (front,
+// back, and the side axes that tell them apart) and, for levels 1.., one
 // volume per travel direction (+x, -x, +y, -y, +z, -z).
 struct RadianceVolume {
     GLuint base = 0;        // level 0, front sides (RGBA16F)

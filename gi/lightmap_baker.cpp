@@ -48,10 +48,7 @@ void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texe
     // Bounces splat the whole lightmap into the voxels: only when every texel
     // was just traced (a partial list would bounce a partial lightmap).
     for (int b = 1; all_texels && b < options_.bounces; ++b) {
-        bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer);
-        // No area lights here: the splatted lightmap already holds their
-        // direct light at every texel, so the bounce volume reflects it.
-        injection_.run(voxelizer_, lights_, nullptr, bounce_.bounce_volume(), timer);
+        inject_bounce(timer);
         tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
                     options_.cones, timer, "diffuse");
     }
@@ -126,9 +123,13 @@ void LightmapBaker::feed_back_bounce(StageTimer* timer) {
     all.trace_all = true;
     marker_.run(scene_, tsg_, all, {}, stale_.id(), timer);
     tracer_.list_marked(marker_.markmap(), timer);
+    inject_bounce(timer);
+}
+
+void LightmapBaker::inject_bounce(StageTimer* timer) {
     bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer);
-    // No area lights: the lightmap holds their direct light, so the splat
-    // already carries what they put on the voxels.
+    // No area lights: the splatted lightmap already holds their direct light
+    // at every texel, so the bounce volume reflects it.
     injection_.run(voxelizer_, lights_, nullptr, bounce_.bounce_volume(), timer);
 }
 

@@ -92,6 +92,8 @@ private:
     void trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer);
     // One more bounce: the whole lightmap's reflected light into the voxels, then injection.
     void feed_back_bounce(StageTimer* timer);
+    // The same for the texels tracer_ lists now (every valid one).
+    void inject_bounce(StageTimer* timer);
 
     const GpuScene& scene_;
     const LightSet& lights_;

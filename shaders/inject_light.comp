@@ -21,6 +21,7 @@ layout(std140, binding = 0) uniform LightBlock {
 
 #include "shadow_lookup.glsl"
 #include "gi/area_light.glsl"
+#include "gi/voxel_sides.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
@@ -36,9 +37,6 @@ uniform float u_voxel_size;
 uniform int u_voxel_resolution;
 uniform int u_direct;   // 0: leave direct light out (bounce-only tests)
 uniform int u_has_bounce;
-// 0: leave the area lights out (a later bounce: u_bounce already holds what
-// their light reflects, splatted from the lightmap, which holds their direct light)
-uniform int u_area;
 
 // Irradiance on the side of the voxel's surface that faces `side`. The voxel
 // centre can lie up to half a diagonal behind that surface: shadows are looked
@@ -52,7 +50,9 @@ vec3 side_irradiance(vec3 p, vec3 side) {
         if (cos_theta <= 0.0) continue;
         irradiance += s.radiance * cos_theta * lc_shadow(u_lights[i], s, q, side);
     }
-    for (int i = 0; i < lc_area_light_count() && u_area == 1; ++i) {
+    // A later bounce binds an empty set: u_bounce, splatted from the lightmap,
+    // already holds what the area lights' light reflects.
+    for (int i = 0; i < lc_area_light_count(); ++i) {
         vec3 e = lc_area_light_unoccluded(i, q, side);
         if (any(greaterThan(e, vec3(0.0)))) irradiance += e * lc_area_light_visibility(i, q, side);
     }
@@ -71,7 +71,7 @@ void main() {
     // xyz: the side axis (the mean normal, or a thin wall's axis where its
     // faces cancel the mean, see voxel_resolve.comp); w < 0.3: two-sided.
     vec4 nrm = texelFetch(u_voxel_normal, v, 0);
-    bool two_sided = nrm.w < 0.3;
+    bool two_sided = lc_two_sided(nrm.w);
     vec3 p = u_grid_origin + (vec3(v) + 0.5) * u_voxel_size;
     vec3 front = vec3(0.0), back = vec3(0.0);
     if (u_direct == 1) {

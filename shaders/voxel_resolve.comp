@@ -7,6 +7,7 @@
 // radiance per side of that axis, so a thin wall lit on one side stays dark
 // on the other.
 #include "gi/voxel_accum.glsl"
+#include "gi/voxel_sides.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
@@ -33,7 +34,7 @@ void main() {
     // w: length of the mean normal; near 0 where opposite faces share a voxel.
     float len = length(normal);
     vec3 axis = normal;
-    if (len < 0.3) {
+    if (lc_two_sided(len)) {
         vec3 folded = vec3(int(u_accum[i + 10u]), int(u_accum[i + 11u]), int(u_accum[i + 12u]));
         if (length(folded) > 1e-4) axis = folded;
     }

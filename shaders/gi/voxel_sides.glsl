@@ -9,9 +9,14 @@
 #ifndef LC_VOXEL_SIDES_GLSL
 #define LC_VOXEL_SIDES_GLSL
 
+// A voxel whose faces cancel its mean normal below this length holds both
+// sides of a thin wall (voxel_resolve.comp stores the length in w).
+const float LC_TWO_SIDED_BELOW = 0.3;
+bool lc_two_sided(float mean_normal_length) { return mean_normal_length < LC_TWO_SIDED_BELOW; }
+
 vec4 lc_facing_side(vec4 front, vec3 back, vec4 axis, vec3 travel) {
     float along = dot(axis.xyz, travel);
-    float w_front = axis.w < 0.3 ? clamp(0.5 - along, 0.0, 1.0) : clamp(1.0 - 2.0 * along, 0.0, 1.0);
+    float w_front = lc_two_sided(axis.w) ? clamp(0.5 - along, 0.0, 1.0) : clamp(1.0 - 2.0 * along, 0.0, 1.0);
     return vec4(mix(back, front.rgb, w_front), front.a);
 }
 
