@@ -31,7 +31,9 @@ const vec3 LC_TRAVEL[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), 
 vec4 child(int dir, ivec3 v) {
     if (u_from_base == 1) {
         vec4 front = texelFetch(u_src[0], v, 0);
-        return lc_facing_side(front, texelFetch(u_base_back, v, 0).rgb, texelFetch(u_side_axis, v, 0), LC_TRAVEL[dir]);
+        vec4 axis = texelFetch(u_side_axis, v, 0);
+        vec4 seen = lc_facing_side(front, texelFetch(u_base_back, v, 0).rgb, axis, LC_TRAVEL[dir]);
+        return seen * lc_edge_on_coverage(u_side_axis, v, axis, LC_TRAVEL[dir]);
     }
     if (dir == 0) return texelFetch(u_src[0], v, u_src_level);
     if (dir == 1) return texelFetch(u_src[1], v, u_src_level);

@@ -77,8 +77,11 @@ void main() {
     if (u_direct == 1) {
         front = side_irradiance(p, nrm.xyz);
         // The back of a one-sided surface is lit only by light from behind
-        // it (an open sheet); inside a closed solid its shadow lookup fails.
-        back = side_irradiance(p, -nrm.xyz);
+        // it (an open sheet); inside a closed solid its shadow lookup fails,
+        // and a thin solid's far face lies within the lookup's offset: the
+        // near face of a 14 cm shell found the sunlit outside there.
+        bool inside = !two_sided && lc_solid_behind(u_voxel_normal, v, nrm.xyz);
+        back = inside ? vec3(0.0) : side_irradiance(p, -nrm.xyz);
     }
     vec3 emission = texelFetch(u_voxel_emission, v, 0).rgb;
     vec3 bounce = vec3(0.0), bounce_back = vec3(0.0);

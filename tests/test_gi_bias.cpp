@@ -121,6 +121,44 @@ TEST_CASE("a thin sunlit slab does not light the floor under it with its top sid
     CHECK(vct < truth + 0.02 * top);
 }
 
+// A closed room inside a shell thinner than a voxel, sunlit outside (Sponza:
+// a 14 cm shell around the building in 30 cm voxels, 36 % of its texels in
+// the dark space between the two, where the reference is 0 and the cone
+// tracer gave 0.008, more than the lit interior). Nothing reaches the room:
+// its indirect light is exactly 0. Two leaks lit it: the coarse cells' axis
+// volumes showed rays along the shell half its sunlit side, and a shell
+// split over two voxels lit the inner face's back from the shadow lookup's
+// offset point beyond the outer face. Measured, as a fraction of the sunlit
+// top's radiance: 0.066 / 0.065 before the fix, 0.015 / 0.014 after (what is
+// left comes in at the shell's edges and corners, whose voxels hold faces of
+// two walls and stay opaque from every side). Both thicknesses: one voxel
+// holds both faces, or each face has its own.
+TEST_CASE("a thin sunlit shell does not light the closed room inside it", "[gi][bias][leak]") {
+    const int voxels = 64;
+    const float lux = 3.0f, albedo = 0.7f;
+    const glm::vec3 sun_dir = glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f));
+    for (float thickness_voxels : {0.45f, 0.9f}) {
+        const float inner = 1.0f;
+        const float t = thickness_voxels * fit_voxel_grid(Bounds{glm::vec3(-inner), glm::vec3(inner)}, voxels).voxel_size();
+        Scene scene;
+        scene.materials = {plain({albedo, albedo, albedo})};
+        scene.meshes.push_back(test::inward_box("room", glm::vec3(-inner), glm::vec3(inner), 0));
+        scene.meshes.push_back(MeshBuilder("shell", 0).box(glm::vec3(-inner - t), glm::vec3(inner + t), 0.0f, true).build());
+        scene.lights = {sun(sun_dir, lux)};
+        auto b = test::bake_scene(scene, bake_options(128, voxels));
+        REQUIRE(b->stats.nan_texels == 0);
+        std::size_t n = 0;
+        const double room = test::mean_irradiance(*b, [&](glm::vec3 p) {
+            return std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) < inner + 0.5f * t;
+        }, &n).g;
+        REQUIRE(n > 100);
+        const double top = albedo * lux * -sun_dir.y / 3.14159265;   // the sunlit top's radiance
+        std::cout << "room in a " << thickness_voxels << "-voxel shell: indirect " << room << " (shell top radiance " << top
+                  << ", ratio " << room / top << ")\n";
+        CHECK(room < 0.02 * top);   // the leak target of the issue for walls, here for a sub-voxel shell
+    }
+}
+
 // Light leaking through a wall in a layout unlike the "[leak]" test's: rooms
 // of unequal size (the dark one 11 voxels wide), the wall off the voxel grid,
 // three bounces. The dark room can receive nothing. The issue's target, 2 %
