@@ -124,7 +124,7 @@ TEST_CASE("a thin sunlit slab does not light the floor under it with its top sid
 // A closed room inside a shell thinner than a voxel, sunlit outside (Sponza:
 // a 14 cm shell around the building in 30 cm voxels, 36 % of its texels in
 // the dark space between the two, where the reference is 0 and the cone
-// tracer gave 0.008, more than the lit interior). Nothing reaches the room:
+// tracer gave 0.008, about what the lit interior got). Nothing reaches the room:
 // its indirect light is exactly 0. Two leaks lit it: the coarse cells' axis
 // volumes showed rays along the shell half its sunlit side, and a shell
 // split over two voxels lit the inner face's back from the shadow lookup's
