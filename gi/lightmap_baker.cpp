@@ -19,9 +19,11 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
       dilation_(options.lightmap),
       marker_(options.lightmap, options.marker),
       lightmap_(Texture::create(GL_TEXTURE_2D)),
-      stale_(Texture::create(GL_TEXTURE_2D)) {
+      stale_(Texture::create(GL_TEXTURE_2D)),
+      previous_bounce_input_(Texture::create(GL_TEXTURE_2D)) {
     if (options.bounces < 1 || options.bounces > 16) throw std::invalid_argument("bounces must be in [1, 16]");
     glTextureStorage2D(lightmap_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
+    glTextureStorage2D(previous_bounce_input_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -40,7 +42,11 @@ void LightmapBaker::prepare_geometry(StageTimer* timer) {
     geometry_ready_ = true;
 }
 
-void LightmapBaker::inject(StageTimer* timer) { injection_.run(voxelizer_, lights_, &area_lights_, 0, timer); }
+void LightmapBaker::inject(StageTimer* timer) {
+    injection_.run(voxelizer_, lights_, &area_lights_, 0, timer);
+    bounce_rounds_ = 0;   // the lightmap traced next is the first bounce again
+    reflected_sums_.clear();
+}
 
 void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer) {
     tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
@@ -127,7 +133,25 @@ void LightmapBaker::feed_back_bounce(StageTimer* timer) {
 }
 
 void LightmapBaker::inject_bounce(StageTimer* timer) {
-    bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer);
+    // The lightmap now holds bounces 1..k. The last splat (k = bounces - 1)
+    // sends the series' tail too, its ratio measured from the increments of
+    // the reflected luminance (bake and server feedback splat the same
+    // lightmaps, so they agree).
+    ++bounce_rounds_;
+    float tail = 0.0f;
+    if (options_.bounce_tail) {
+        const double sum = bounce_.reflected_luminance(tsg_, tracer_, lightmap_.id(), timer);
+        const std::size_t n = reflected_sums_.size();
+        if (bounce_rounds_ >= options_.bounces - 1 && n >= 1)
+            tail = geometric_tail_scale(sum - reflected_sums_[n - 1], reflected_sums_[n - 1] - (n >= 2 ? reflected_sums_[n - 2] : 0.0));
+        reflected_sums_.push_back(sum);
+    }
+    bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer, tail > 0.0f ? previous_bounce_input_.id() : 0, tail);
+    if (options_.bounce_tail) {
+        const int size = options_.lightmap;
+        glCopyImageSubData(lightmap_.id(), GL_TEXTURE_2D, 0, 0, 0, 0, previous_bounce_input_.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
+                           size, size, 1);
+    }
     // No area lights: the splatted lightmap already holds their direct light
     // at every texel, so the bounce volume reflects it.
     injection_.run(voxelizer_, lights_, nullptr, bounce_.bounce_volume(), timer);

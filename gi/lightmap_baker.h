@@ -21,6 +21,7 @@
 
 #include <functional>
 #include <memory>
+#include <vector>
 
 namespace lc {
 
@@ -28,6 +29,7 @@ struct BakeOptions {
     int lightmap = 1024;          // lightmap texels per edge (the atlas resolution)
     int voxels = 128;             // voxel grid resolution per edge (power of two)
     int bounces = 1;              // 1 = the paper's single bounce; each extra one re-injects the lightmap (CLI default: 3)
+    bool bounce_tail = true;      // from 3 bounces: the last one carries the series' geometric tail (gi/bounce.h)
     int dilate = 4;               // dilation steps (>= the atlas padding)
     int area_lights = 8;          // emitters lit analytically (gi/area_light_set.h); 0 = emission only through the voxels
     ConeOptions cones;
@@ -109,6 +111,11 @@ private:
     VrlmMarker marker_;
     Texture lightmap_, stale_;
     bool geometry_ready_ = false;
+    // Since the last injection of direct light: bounces splatted, the
+    // reflected luminance of each splatted lightmap, the last one splatted.
+    int bounce_rounds_ = 0;
+    std::vector<double> reflected_sums_;
+    Texture previous_bounce_input_;
 };
 
 }  // namespace lc

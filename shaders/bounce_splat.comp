@@ -6,6 +6,11 @@
 // unit) keep it deterministic. Buried texels (under a block, behind a wall)
 // send nothing: dilation overwrites them later, so the bake and the server's
 // bounce feedback, which splats a dilated lightmap, splat the same values.
+//
+// The last bounce can send the whole rest of the series instead (gi/bounce.h):
+// L + (L - L_previous) * u_tail_scale, the lightmap with the geometric tail of
+// its increments. Three passes: the largest value (fixed-point scale), the sum
+// of the reflected luminance (for the ratio of increments), the splat.
 layout(local_size_x = 64) in;
 
 #define LC_TEXEL_LIST_ACCESS readonly
@@ -15,20 +20,24 @@ layout(std430, binding = 2) buffer BounceAccum {
 };
 layout(std430, binding = 3) buffer BounceMax {
     uint u_max_bits;         // floatBitsToUint of the largest component (order-preserving for >= 0)
+    uint u_luminance_sum;    // reflected luminance, fixed point (u_scale units)
 };
 
 layout(binding = 5) uniform sampler2D u_tsg_position;
 layout(binding = 6) uniform sampler2D u_tsg_normal;
 layout(binding = 7) uniform sampler2D u_tsg_albedo;
 layout(binding = 3) uniform sampler2D u_lightmap;
+layout(binding = 9) uniform sampler2D u_previous_lightmap;   // the lightmap of the previous bounce
 layout(binding = 11) uniform sampler3D u_voxel_side_axis;
 layout(binding = 4) uniform sampler2D u_buried;   // the cone tracer's mask: 1 = the point is inside geometry
 
 uniform vec3 u_grid_origin;
 uniform float u_voxel_size;
 uniform int u_voxel_resolution;
-uniform int u_find_max;   // 1: only find the largest value (first pass)
+const int LC_PASS_MAX = 0, LC_PASS_SUM = 1, LC_PASS_SPLAT = 2;
+uniform int u_pass;
 uniform float u_scale;
+uniform float u_tail_scale;   // 0: the lightmap as it is
 
 void main() {
     uint index = gl_GlobalInvocationID.x;
@@ -36,10 +45,16 @@ void main() {
     ivec2 t = lc_texel_of(u_texels[index]);
     // A buried texel's cones started inside geometry: no light of its own to send.
     if (texelFetch(u_buried, t, 0).r > 0.5) return;
-    vec3 value = texelFetch(u_tsg_albedo, t, 0).rgb * max(texelFetch(u_lightmap, t, 0).rgb, vec3(0.0));
+    vec3 irradiance = texelFetch(u_lightmap, t, 0).rgb;
+    if (u_tail_scale > 0.0) irradiance += (irradiance - texelFetch(u_previous_lightmap, t, 0).rgb) * u_tail_scale;
+    vec3 value = texelFetch(u_tsg_albedo, t, 0).rgb * max(irradiance, vec3(0.0));
     if (any(isnan(value)) || any(isinf(value))) value = vec3(0.0);
-    if (u_find_max == 1) {
+    if (u_pass == LC_PASS_MAX) {
         atomicMax(u_max_bits, floatBitsToUint(max(value.r, max(value.g, value.b))));
+        return;
+    }
+    if (u_pass == LC_PASS_SUM) {
+        atomicAdd(u_luminance_sum, uint(dot(value, vec3(0.2126, 0.7152, 0.0722)) * u_scale + 0.5));
         return;
     }
     ivec3 v = ivec3(floor((texelFetch(u_tsg_position, t, 0).xyz - u_grid_origin) / u_voxel_size));

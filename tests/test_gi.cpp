@@ -54,6 +54,15 @@ Scene scaled(Scene s, float k) {
     return s;
 }
 
+// A closed 2 x 2 x 2 room of one albedo lit by a point light inside.
+Scene closed_white_box(float albedo) {
+    Scene scene;
+    scene.materials = {grey(albedo)};
+    scene.meshes.push_back(test::inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
+    scene.lights = {point_light({0.2f, 1.1f, -0.1f}, 2.0f)};
+    return scene;
+}
+
 }  // namespace
 
 TEST_CASE("Cornell box: colour bleeding, indirect ceiling, lightmap agrees with screen-vct", "[gi]") {
@@ -93,14 +102,12 @@ TEST_CASE("Cornell box: colour bleeding, indirect ceiling, lightmap agrees with 
 
 TEST_CASE("closed white box: bounces grow towards the geometric-series limit, never past it", "[gi][bounces]") {
     const float albedo = 0.5f;
-    Scene scene;
-    scene.materials = {grey(albedo)};
-    scene.meshes.push_back(test::inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
-    scene.lights = {point_light({0.2f, 1.1f, -0.1f}, 2.0f)};
+    const Scene scene = closed_white_box(albedo);
     std::vector<double> mean;
     for (int bounces = 1; bounces <= 4; ++bounces) {
         BakeOptions o = small_bake(128, 32);
         o.bounces = bounces;
+        o.bounce_tail = false;   // the series itself, term by term
         auto b = test::bake_scene(scene, o);
         REQUIRE(b->stats.nan_texels == 0);
         mean.push_back(test::mean_irradiance(*b, [](glm::vec3) { return true; }).g);
@@ -117,6 +124,31 @@ TEST_CASE("closed white box: bounces grow towards the geometric-series limit, ne
     // And the increments shrink geometrically.
     CHECK(mean[3] - mean[2] < mean[2] - mean[1]);
     CHECK(mean[2] - mean[1] < mean[1] - mean[0]);
+}
+
+// The geometric tail (gi/bounce.h): 3 traced bounces, the last carrying the
+// extrapolated rest of the series, against the series itself summed to 12
+// bounces (where its increments are below 0.1 % of the total). In a closed
+// room of one albedo the increments shrink by a nearly constant ratio, so the
+// extrapolation should land on the limit, not just nearer to it.
+TEST_CASE("closed white box: three bounces with the geometric tail reach the many-bounce limit", "[gi][bounces]") {
+    const float albedo = 0.5f;
+    const Scene scene = closed_white_box(albedo);
+    auto mean_of = [&](int bounces, bool tail) {
+        BakeOptions o = small_bake(128, 32);
+        o.bounces = bounces;
+        o.bounce_tail = tail;
+        auto b = test::bake_scene(scene, o);
+        REQUIRE(b->stats.nan_texels == 0);
+        return test::mean_irradiance(*b, [](glm::vec3) { return true; }).g;
+    };
+    const double first = mean_of(1, false), three = mean_of(3, false), many = mean_of(12, false);
+    const double tail = mean_of(3, true);
+    std::cout << "bounce tail: 3 bounces " << three << ", 3 with the tail " << tail << ", 12 bounces " << many
+              << ", physical limit " << first / (1.0 - albedo) << "\n";
+    CHECK(std::abs(tail - many) < 0.02 * many);
+    CHECK(std::abs(tail - many) < 0.25 * (many - three));   // most of the missing bounces recovered
+    CHECK(tail <= first / (1.0 - albedo) * 1.001);           // never past the closed room's limit
 }
 
 TEST_CASE("light leaking through walls 0.5 to 4 voxels thick", "[gi][leak]") {

@@ -184,6 +184,9 @@ TEST_CASE("light hardly leaks into a closed side room through a 4-6 voxel wall",
         scene.lights = {l};
         BakeOptions o = bake_options(128, voxels);
         o.bounces = 3;
+        // What each gather lets through the wall; the geometric tail (the CLI
+        // default) multiplies the leaked light with the rest: 5.8 % / 4.4 %.
+        o.bounce_tail = false;
         auto b = test::bake_scene(scene, o);
         REQUIRE(b->stats.nan_texels == 0);
         const double lit = test::mean_irradiance(*b, [&](glm::vec3 p) { return p.x < x0 - 0.01f; }).g;

@@ -11,6 +11,10 @@ void add_gi_options(ArgParser& args) {
         .option("--cone-aperture", "DEG", "full diffuse cone aperture (default: cones tile the hemisphere)")
         .option("--bounces", "B", "light bounces: 1 = the paper's single bounce; each more feeds the lightmap's\n"
                 "reflected light back into the voxels (the server adds them over frames after a light change)", "3")
+        .option("--bounce-tail", "on|off",
+                "from 3 bounces: the last one also carries the rest of the series, extrapolated from\n"
+                "the ratio of the last two bounces (a geometric tail: about infinitely many bounces)",
+                "on")
         .option("--area-lights", "N",
                 "emissive surfaces lit analytically as at most N area lights (0..16; 0 = their emission\n"
                 "reaches other surfaces only through the voxel cones)",
@@ -29,6 +33,9 @@ BakeOptions bake_options_from_args(const ArgParser& args) {
             throw UsageError("--cone-aperture must be between 0 and 180 degrees");
     }
     o.bounces = parse_int("--bounces", args.require("--bounces"), 1, 16);
+    const std::string tail = args.require("--bounce-tail");
+    if (tail != "on" && tail != "off") throw UsageError("--bounce-tail must be on or off");
+    o.bounce_tail = tail == "on";
     o.area_lights = parse_int("--area-lights", args.require("--area-lights"), 0, kMaxAreaLights);
     return o;
 }
