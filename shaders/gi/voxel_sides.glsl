@@ -17,17 +17,19 @@ bool lc_two_sided(float mean_normal_length) { return mean_normal_length < LC_TWO
 // The voxel right behind voxel v's surface (against its side axis) holds a
 // face turned the other way: v is one face of a solid thinner than two
 // voxels (Sponza's 14 cm outer shell and 7 cm roofs in 30 cm voxels), split
-// over two voxels. Its back is then that solid's inside, which no light
-// reaches. (A surface merely meeting v there, such as a wall standing on a
+// over two voxels (or one face here, both in the next voxel: a sloped roof
+// crossing voxel layers). Its back is then that solid's inside, which no
+// light reaches. (A surface merely meeting v there, such as a wall standing on a
 // floor, does not count: treating those as thin let light through the foot
 // of a dividing wall, 5.1 % against 4.5 % in the "[bias][leak]" side room.)
 bool lc_solid_behind(sampler3D side_axes, ivec3 v, vec3 axis) {
     ivec3 behind = v - ivec3(round(axis));
     ivec3 size = textureSize(side_axes, 0);
     if (any(lessThan(behind, ivec3(0))) || any(greaterThanEqual(behind, size))) return false;
-    // The solid's other face, facing the other way (not a surface meeting this one).
+    // The solid's other face, facing the other way, or both its faces
+    // (a two-sided voxel along the same axis); not a surface meeting this one.
     vec4 other = texelFetch(side_axes, behind, 0);
-    return !lc_two_sided(other.w) && dot(other.xyz, axis) < -0.5;
+    return lc_two_sided(other.w) ? abs(dot(other.xyz, axis)) > 0.5 : dot(other.xyz, axis) < -0.5;
 }
 
 // How much of a voxel's surface a ray along the unit `travel` meets. The
