@@ -10,11 +10,11 @@ BounceSplat::BounceSplat(const VoxelGrid& grid)
       splat_({{GL_COMPUTE_SHADER, "bounce_splat.comp"}}),
       resolve_({{GL_COMPUTE_SHADER, "bounce_resolve.comp"}}),
       accum_(Buffer::create()),
-      max_(Buffer::create()),
+      reduction_(Buffer::create()),
       volume_(Texture::create(GL_TEXTURE_3D)) {
     const GLsizeiptr voxels = static_cast<GLsizeiptr>(grid.resolution) * grid.resolution * grid.resolution;
     glNamedBufferStorage(accum_.id(), voxels * 8 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
-    glNamedBufferStorage(max_.id(), 2 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(reduction_.id(), 2 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glTextureStorage3D(volume_.id(), 1, GL_RGBA16F, grid.resolution, grid.resolution, 2 * grid.resolution);
     glTextureParameteri(volume_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(volume_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -23,7 +23,7 @@ BounceSplat::BounceSplat(const VoxelGrid& grid)
 float BounceSplat::prepare(const TexelGBuffer& tsg, const ConeTracer& tracer, GLuint side_axes, GLuint lightmap,
                           GLuint previous_lightmap, float tail_scale) {
     const GLuint zero[2] = {0, 0};
-    glNamedBufferSubData(max_.id(), 0, sizeof(zero), zero);
+    glNamedBufferSubData(reduction_.id(), 0, sizeof(zero), zero);
     splat_.use();
     splat_.set("u_grid_origin", grid_.origin);
     splat_.set("u_voxel_size", grid_.voxel_size());
@@ -36,7 +36,7 @@ float BounceSplat::prepare(const TexelGBuffer& tsg, const ConeTracer& tracer, GL
     glBindTextureUnit(4, tracer.buried());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, tracer.texel_list());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, accum_.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, max_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, reduction_.id());
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, tracer.texel_list());
 
     // The largest value sets the fixed-point scale, so HDR scenes neither
@@ -45,7 +45,7 @@ float BounceSplat::prepare(const TexelGBuffer& tsg, const ConeTracer& tracer, GL
     glDispatchComputeIndirect(0);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     GLuint bits = 0;
-    glGetNamedBufferSubData(max_.id(), 0, sizeof(bits), &bits);
+    glGetNamedBufferSubData(reduction_.id(), 0, sizeof(bits), &bits);
     float max_value = 0.0f;
     std::memcpy(&max_value, &bits, sizeof(max_value));
     return max_value > 0.0f ? 4.0e9f / (4096.0f * max_value) : 1.0f;
@@ -63,7 +63,7 @@ double BounceSplat::reflected_luminance(const TexelGBuffer& tsg, const ConeTrace
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     GLuint sum = 0;
-    glGetNamedBufferSubData(max_.id(), sizeof(GLuint), sizeof(sum), &sum);
+    glGetNamedBufferSubData(reduction_.id(), sizeof(GLuint), sizeof(sum), &sum);
     return double(sum) / double(scale);
 }
 

@@ -55,7 +55,7 @@ private:
 
     VoxelGrid grid_;
     Program splat_, resolve_;
-    Buffer accum_, max_;
+    Buffer accum_, reduction_;   // reduction_: the largest value's bits, the luminance sum
     Texture volume_;
 };
 

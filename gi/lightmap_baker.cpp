@@ -138,16 +138,19 @@ void LightmapBaker::inject_bounce(StageTimer* timer) {
     // the reflected luminance (bake and server feedback splat the same
     // lightmaps, so they agree).
     ++bounce_rounds_;
+    // The ratio needs two increments: nothing to keep below 3 bounces.
+    const bool tail_wanted = options_.bounce_tail && options_.bounces >= 3;
+    const bool last = bounce_rounds_ >= options_.bounces - 1;
     float tail = 0.0f;
-    if (options_.bounce_tail) {
+    if (tail_wanted) {
         const double sum = bounce_.reflected_luminance(tsg_, tracer_, lightmap_.id(), timer);
         const std::size_t n = reflected_sums_.size();
-        if (bounce_rounds_ >= options_.bounces - 1 && n >= 1)
+        if (last && n >= 1)
             tail = geometric_tail_scale(sum - reflected_sums_[n - 1], reflected_sums_[n - 1] - (n >= 2 ? reflected_sums_[n - 2] : 0.0));
         reflected_sums_.push_back(sum);
     }
     bounce_.run(tsg_, tracer_, voxelizer_, lightmap_.id(), timer, tail > 0.0f ? previous_bounce_input_.id() : 0, tail);
-    if (options_.bounce_tail) {
+    if (tail_wanted) {   // the next round's L_previous
         const int size = options_.lightmap;
         glCopyImageSubData(lightmap_.id(), GL_TEXTURE_2D, 0, 0, 0, 0, previous_bounce_input_.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
                            size, size, 1);

@@ -31,6 +31,15 @@ inline FloatImage read_texture(GLuint texture, int size) {
     return img;
 }
 
+// Bake options for a small test scene; `camera`: the view point of the specular part.
+inline BakeOptions bake_options(int lightmap, int voxels, glm::vec3 camera) {
+    BakeOptions o;
+    o.lightmap = lightmap;
+    o.voxels = voxels;
+    o.camera_position = camera;
+    return o;
+}
+
 inline std::unique_ptr<BakedScene> bake_scene(Scene scene, BakeOptions options) {
     gl_context();
     auto b = std::make_unique<BakedScene>();

@@ -56,11 +56,7 @@ Mesh floor_quad(float half, int material) {
 }
 
 BakeOptions small_bake(int lightmap, int voxels) {
-    BakeOptions o;
-    o.lightmap = lightmap;
-    o.voxels = voxels;
-    o.camera_position = glm::vec3(0.0f, 1.0f, 3.0f);
-    return o;
+    return test::bake_options(lightmap, voxels, glm::vec3(0.0f, 1.0f, 3.0f));
 }
 
 // Texels of a baked floor (y ~ 0, validity 1), as (position, RGB * pi = irradiance).

@@ -36,11 +36,7 @@ Light point_light(glm::vec3 p, float intensity) {
 }
 
 BakeOptions small_bake(int lightmap = 128, int voxels = 64) {
-    BakeOptions o;
-    o.lightmap = lightmap;
-    o.voxels = voxels;
-    o.camera_position = glm::vec3(0.0f, 1.0f, 3.9f);
-    return o;
+    return test::bake_options(lightmap, voxels, glm::vec3(0.0f, 1.0f, 3.9f));
 }
 
 Scene scaled(Scene s, float k) {

@@ -26,11 +26,7 @@ Light sun(glm::vec3 dir, float lux) {
 }
 
 BakeOptions bake_options(int lightmap, int voxels) {
-    BakeOptions o;
-    o.lightmap = lightmap;
-    o.voxels = voxels;
-    o.camera_position = glm::vec3(0.0f, 5.0f, 5.0f);
-    return o;
+    return test::bake_options(lightmap, voxels, glm::vec3(0.0f, 5.0f, 5.0f));
 }
 
 // A square floor [-h, h]^2 at height y, facing up.
