@@ -10,6 +10,24 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# -DLC_SANITIZE=address,undefined builds everything with those sanitizers
+# (scripts/sanitize runs the tests so; docs/reliability.md). Any error aborts.
+set(LC_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list (e.g. address,undefined); empty: none")
+if(LC_SANITIZE)
+  add_compile_options(-fsanitize=${LC_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${LC_SANITIZE})
+endif()
+# -DLC_FUZZ=ON (clang only): coverage for libFuzzer in every library, and the
+# fuzz targets of tests/fuzz/ (scripts/fuzz builds and runs them).
+option(LC_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(LC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LC_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(PkgConfig REQUIRED)
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
@@ -37,4 +55,7 @@ add_subdirectory(apps)
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(BUILD_TESTING OR LC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -45,6 +45,11 @@ bool decode_image(tg::Image* image, const int index, std::string*, std::string* 
 class GltfReader {
 public:
     GltfReader(std::filesystem::path path, LoadReport& report) : path_(std::move(path)), report_(report) {}
+    // From bytes already in memory (`path` names it in messages; external
+    // URIs resolve against `base_dir`).
+    GltfReader(std::span<const std::uint8_t> bytes, std::filesystem::path path, std::filesystem::path base_dir,
+               LoadReport& report)
+        : path_(std::move(path)), report_(report), bytes_(bytes), base_dir_(std::move(base_dir)), in_memory_(true) {}
 
     Scene read() {
         parse_file();
@@ -64,13 +69,25 @@ private:
 
     void parse_file() {
         std::error_code ec;
-        if (!std::filesystem::is_regular_file(path_, ec)) fail("no such file");
+        if (!in_memory_ && !std::filesystem::is_regular_file(path_, ec)) fail("no such file");
         tg::TinyGLTF loader;
         loader.SetImageLoader(decode_image, nullptr);
         std::string err, warnings;
         bool ok = false;
-        if (is_binary_gltf()) ok = loader.LoadBinaryFromFile(&model_, &err, &warnings, path_.string());
-        else ok = loader.LoadASCIIFromFile(&model_, &err, &warnings, path_.string());
+        if (in_memory_) {
+            // tinygltf takes 32-bit sizes.
+            if (bytes_.size() > 0xffffffffu) fail("file over 4 GiB");
+            const auto size = static_cast<unsigned int>(bytes_.size());
+            if (is_binary_gltf())
+                ok = loader.LoadBinaryFromMemory(&model_, &err, &warnings, bytes_.data(), size, base_dir_.string());
+            else
+                ok = loader.LoadASCIIFromString(&model_, &err, &warnings, reinterpret_cast<const char*>(bytes_.data()),
+                                                size, base_dir_.string());
+        } else if (is_binary_gltf()) {
+            ok = loader.LoadBinaryFromFile(&model_, &err, &warnings, path_.string());
+        } else {
+            ok = loader.LoadASCIIFromFile(&model_, &err, &warnings, path_.string());
+        }
         for (std::size_t start = 0; start < warnings.size();) {
             std::size_t end = warnings.find('\n', start);
             if (end == std::string::npos) end = warnings.size();
@@ -84,6 +101,7 @@ private:
     }
 
     bool is_binary_gltf() const {
+        if (in_memory_) return bytes_.size() >= 4 && std::memcmp(bytes_.data(), "glTF", 4) == 0;
         std::ifstream in(path_, std::ios::binary);
         char magic[4] = {};
         in.read(magic, 4);
@@ -505,6 +523,9 @@ private:
 
     std::filesystem::path path_;
     LoadReport& report_;
+    std::span<const std::uint8_t> bytes_;
+    std::filesystem::path base_dir_;
+    bool in_memory_ = false;
     tg::Model model_;
     std::vector<Light> lights_;
     int default_material_ = 0;
@@ -516,14 +537,30 @@ public:
 
 }  // namespace
 
+namespace {
+
+Scene read_scene(GltfReader& reader, const std::filesystem::path& name, LoadReport& r) {
+    Scene scene = reader.read();
+    if (reader.degenerate_total())
+        r.warnings.push_back(cat(name.string(), ": ", reader.degenerate_total(), " degenerate triangle(s) dropped"));
+    return scene;
+}
+
+}  // namespace
+
 Scene load_gltf(const std::filesystem::path& path, LoadReport* report) {
     LoadReport local;
     LoadReport& r = report ? *report : local;
     GltfReader reader(path, r);
-    Scene scene = reader.read();
-    if (reader.degenerate_total())
-        r.warnings.push_back(cat(path.string(), ": ", reader.degenerate_total(), " degenerate triangle(s) dropped"));
-    return scene;
+    return read_scene(reader, path, r);
+}
+
+Scene load_gltf_from_memory(std::span<const std::uint8_t> bytes, const std::filesystem::path& name,
+                            const std::filesystem::path& base_dir, LoadReport* report) {
+    LoadReport local;
+    LoadReport& r = report ? *report : local;
+    GltfReader reader(bytes, name, base_dir, r);
+    return read_scene(reader, name, r);
 }
 
 Scene load_scene(std::string_view spec, LoadReport* report) {

@@ -9,7 +9,9 @@
 
 #include "engine/scene.h"
 
+#include <cstdint>
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -28,6 +30,10 @@ struct LoadReport {
 };
 
 Scene load_gltf(const std::filesystem::path& path, LoadReport* report = nullptr);
+// The same from bytes in memory (the fuzz target): `name` stands for the file
+// in messages, external URIs resolve against `base_dir`.
+Scene load_gltf_from_memory(std::span<const std::uint8_t> bytes, const std::filesystem::path& name,
+                            const std::filesystem::path& base_dir, LoadReport* report = nullptr);
 
 // "builtin:NAME" or a glTF path. Warnings go to the log as well as the report.
 Scene load_scene(std::string_view spec, LoadReport* report = nullptr);

@@ -1,5 +1,6 @@
 #include "streaming/protocol.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -395,6 +396,19 @@ bool has_start_code(std::span<const std::uint8_t> au) {
 
 int close_code_for(std::string_view error_code) noexcept {
     return error_code == kTooLarge ? kCloseTooBig : 0;
+}
+
+bool tokens_match(std::string_view given, std::string_view expected) noexcept {
+    // Every byte of the longer string is visited and folded into `diff`; a
+    // volatile accumulator keeps the compiler from exiting early.
+    volatile unsigned diff = given.size() != expected.size() ? 1u : 0u;
+    const std::size_t n = std::max(given.size(), expected.size());
+    for (std::size_t i = 0; i < n; ++i) {
+        const unsigned char a = i < given.size() ? static_cast<unsigned char>(given[i]) : 0;
+        const unsigned char b = i < expected.size() ? static_cast<unsigned char>(expected[i]) : 0;
+        diff = diff | static_cast<unsigned>(a ^ b);
+    }
+    return diff == 0 && !expected.empty();
 }
 
 const char* to_string(LightKind k) noexcept {

@@ -50,6 +50,7 @@ constexpr const char* kUnsupportedVersion = "unsupported_version";  // "v" prese
 constexpr const char* kUnauthorized = "unauthorized";             // light edit without the right token
 constexpr const char* kBadLight = "bad_light";                    // light index out of range (server)
 constexpr const char* kInternal = "internal";                     // server-side failure
+constexpr const char* kRateLimited = "rate_limited";              // over the client's message or edit rate (server)
 
 // WebSocket close codes the server uses (docs/protocol.md, "Closing").
 constexpr int kCloseNormal = 1000;
@@ -70,6 +71,10 @@ struct ParseError {
 // parse with this code, or 0 when it answers with an `error` and keeps the
 // connection open (every code but too_large).
 int close_code_for(std::string_view error_code) noexcept;
+
+// Compares a client's token with the server's in time that depends only on
+// their lengths, not on where they first differ (no timing oracle).
+bool tokens_match(std::string_view given, std::string_view expected) noexcept;
 
 // ---------------------------------------------------------------- server -> client
 

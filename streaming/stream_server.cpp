@@ -2,8 +2,11 @@
 
 #include <libwebsockets.h>
 
+#include "engine/log.h"
+
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 
 namespace lc {
@@ -95,10 +98,23 @@ StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
     info.mounts = &m.status_mount;
     info.user = this;
     info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
+    const std::string cert = options_.tls_cert.string(), key = options_.tls_key.string();
+    if (options_.tls_cert.empty() != options_.tls_key.empty())
+        throw std::runtime_error("TLS needs both a certificate and its private key");
+    if (tls()) {
+        for (const auto& file : {options_.tls_cert, options_.tls_key})
+            if (!std::ifstream(file)) throw std::runtime_error(file.string() + ": cannot read (TLS certificate or key)");
+        info.options |= LWS_SERVER_OPTION_DO_SSL_GLOBAL_INIT;
+        info.ssl_cert_filepath = cert.c_str();
+        info.ssl_private_key_filepath = key.c_str();
+    }
     context_ = lws_create_context(&info);
-    if (!context_)
-        throw std::runtime_error("cannot listen on " + options_.bind + ":" + std::to_string(options_.port) +
-                                 " (port in use or address not local?)");
+    if (!context_) {
+        std::string why = "cannot listen on " + options_.bind + ":" + std::to_string(options_.port) +
+                          " (port in use or address not local?";
+        if (tls()) why += " or " + cert + " / " + key + " not a PEM certificate and its key?";
+        throw std::runtime_error(why + ")");
+    }
     lws_vhost* vh = lws_get_vhost_by_name(context_, "default");
     port_ = vh ? lws_get_vhost_listen_port(vh) : options_.port;
 }
@@ -178,7 +194,10 @@ bool StreamServer::any_client_needs_key() const {
 
 void StreamServer::close_client(int client, int code, std::string reason) {
     auto it = clients_.find(client);
-    if (it == clients_.end()) return;
+    if (it == clients_.end() || it->second.close_code) return;
+    // One line per misbehaving client (a shutdown's 1001 is not news).
+    if (code != LWS_CLOSE_STATUS_GOINGAWAY && code != LWS_CLOSE_STATUS_NORMAL)
+        log_warn("client ", client, " (", it->second.peer, "): closing with ", code, " (", reason, ")");
     it->second.close_code = code;
     it->second.close_reason = std::move(reason);
     lws_callback_on_writable(it->second.wsi);
@@ -212,8 +231,17 @@ int StreamServer::write_next(Client& c) {
 int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::size_t len) {
     auto* session = static_cast<SessionData*>(user);
     switch (reason) {
+        case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION:
+            // Before the upgrade: a page from a foreign origin gets 403.
+            if (origin_allowed(wsi)) return 0;
+            ++refused_handshakes_;
+            lws_return_http_status(wsi, HTTP_STATUS_FORBIDDEN, "origin not allowed");
+            return 1;
         case LWS_CALLBACK_ESTABLISHED: {
+            char peer[64] = {};
+            lws_get_peer_simple(wsi, peer, sizeof(peer));
             if (static_cast<int>(clients_.size()) >= options_.max_clients) {
+                log_warn("refusing a WebSocket client from ", peer, ": ", clients_.size(), " clients already (close 1013)");
                 const char why[] = "too many clients";
                 lws_close_reason(wsi, static_cast<lws_close_status>(1013), (unsigned char*)why, sizeof(why) - 1);
                 session->client = 0;
@@ -224,6 +252,7 @@ int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::s
             Client& c = clients_[id];
             c.wsi = wsi;
             c.id = id;
+            c.peer = peer;
             if (hooks_.on_open) {
                 const std::string hello = hooks_.on_open(id);
                 enqueue(c, hello.data(), hello.size(), false, false);
@@ -274,6 +303,27 @@ int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::s
         default:
             return 0;
     }
+}
+
+bool StreamServer::origin_allowed(lws* wsi) const {
+    if (options_.allowed_origins.empty()) return true;
+    char origin[256] = {}, host[256] = {}, peer[64] = {};
+    const bool has_origin = lws_hdr_copy(wsi, origin, sizeof(origin), WSI_TOKEN_ORIGIN) > 0;
+    if (has_origin) {
+        if (std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) !=
+            options_.allowed_origins.end())
+            return true;
+        // The server's own page: the origin's host[:port] is the Host header.
+        const std::string_view o = origin;
+        const auto scheme_end = o.find("://");
+        if (lws_hdr_copy(wsi, host, sizeof(host), WSI_TOKEN_HOST) > 0 && scheme_end != std::string_view::npos &&
+            o.substr(scheme_end + 3) == host)
+            return true;
+    }
+    lws_get_peer_simple(wsi, peer, sizeof(peer));
+    log_warn("refusing a WebSocket handshake from ", peer, ": origin ", has_origin ? origin : "(none)",
+             " is not allowed (--allow-origin)");
+    return false;
 }
 
 int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t) {

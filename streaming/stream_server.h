@@ -29,6 +29,12 @@ struct StreamServerOptions {
     std::size_t max_message_bytes = 64 * 1024;   // larger client messages close the socket (1009)
     int max_clients = 64;                 // more are refused (close 1013, try again later)
     int max_queued_frames = 3;            // a client further behind drops them and resyncs on a key frame
+    // Browser origins ("https://app.example.com") whose pages may open the
+    // WebSocket, besides the server's own (same host and port); empty: any.
+    // Handshakes from other origins, or without one, get 403.
+    std::vector<std::string> allowed_origins;
+    // PEM files: serve https and wss (TLS only) on the port; empty: plain.
+    std::filesystem::path tls_cert, tls_key;
 };
 
 struct StreamServerHooks {
@@ -74,6 +80,8 @@ public:
     std::uint64_t frames_sent() const { return frames_sent_; }
     std::uint64_t bytes_sent() const { return bytes_sent_; }
     std::uint64_t frames_dropped() const { return frames_dropped_; }
+    std::uint64_t refused_handshakes() const { return refused_handshakes_; }
+    bool tls() const { return !options_.tls_cert.empty(); }
 
     // lws glue (public for the C callbacks).
     int on_ws_event(lws* wsi, int reason, void* user, void* in, std::size_t len);
@@ -95,7 +103,9 @@ private:
         ClientTraffic traffic;
         int close_code = 0;
         std::string close_reason;
+        std::string peer;                 // address, for log lines
     };
+    bool origin_allowed(lws* wsi) const;
     void enqueue(Client& c, const void* data, std::size_t size, bool binary, bool frame);
     int write_next(Client& c);
     bool queue_frame(Client& c, const std::vector<std::uint8_t>& frame, bool key);
@@ -107,7 +117,7 @@ private:
     int next_id_ = 1;
     std::map<int, Client> clients_;
     std::string web_root_, scene_root_, shader_root_;
-    std::uint64_t frames_sent_ = 0, bytes_sent_ = 0, frames_dropped_ = 0;
+    std::uint64_t frames_sent_ = 0, bytes_sent_ = 0, frames_dropped_ = 0, refused_handshakes_ = 0;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

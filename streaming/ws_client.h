@@ -78,12 +78,14 @@ std::pair<int, std::string> http_get(int port, const std::string& path, Pump pum
 
 class WsClient {
 public:
-    // Connects and upgrades; `pump` is called while waiting (the test drives the server loop).
+    // Connects and upgrades; `pump` is called while waiting (the test drives
+    // the server loop). `extra_headers`: whole lines, e.g. "Origin: https://a.b\r\n".
     template <class Pump>
-    WsClient(int port, Pump pump, const std::string& protocol = "lightcast.v1") : fd_(connect_tcp(port)) {
+    WsClient(int port, Pump pump, const std::string& protocol = "lightcast.v1", const std::string& extra_headers = "")
+        : fd_(connect_tcp(port)) {
         const std::string req = "GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                                 "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-                                "Sec-WebSocket-Protocol: " + protocol + "\r\n\r\n";
+                                "Sec-WebSocket-Protocol: " + protocol + "\r\n" + extra_headers + "\r\n";
         send_raw(req.data(), req.size());
         std::string head;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);

@@ -592,3 +592,13 @@ TEST_CASE("protocol: deterministic fuzz never crashes or throws", "[protocol][fu
     CHECK(ok_client > 0);
     CHECK(ok_frames > 0);
 }
+
+TEST_CASE("protocol: tokens match only when equal and non-empty", "[protocol][auth]") {
+    CHECK(tokens_match("s3cret", "s3cret"));
+    CHECK_FALSE(tokens_match("s3creT", "s3cret"));
+    CHECK_FALSE(tokens_match("s3cre", "s3cret"));      // a prefix
+    CHECK_FALSE(tokens_match("s3cretX", "s3cret"));    // longer
+    CHECK_FALSE(tokens_match("", "s3cret"));
+    CHECK_FALSE(tokens_match("", ""));                 // no token configured: nothing matches
+    CHECK_FALSE(tokens_match(std::string("s3c\0et", 6), "s3cret"));
+}

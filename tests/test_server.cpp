@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <memory>
 
@@ -25,7 +26,8 @@ struct ServerFixture {
     Scene scene;
     std::unique_ptr<RenderServer> server;
 
-    explicit ServerFixture(const std::string& token = "secret", int max_clients = 64) {
+    explicit ServerFixture(const std::string& token = "secret", int max_clients = 64,
+                           const std::function<void(RenderServerOptions&)>& tweak = {}) {
         test::gl_context();
         scene = load_scene("builtin:cornell");
         AtlasOptions atlas;
@@ -42,6 +44,7 @@ struct ServerFixture {
         o.network.scene_root = dir / "scene";
         o.network.max_clients = max_clients;
         o.network.max_message_bytes = 4096;
+        if (tweak) tweak(o);
         server = std::make_unique<RenderServer>(scene, o);
     }
     auto pump() { return [this] { server->step(1); }; }
@@ -382,4 +385,76 @@ TEST_CASE("clients over the limit are refused, shutdown sends close frames", "[s
     while ((m = a.receive([] {}, 2000)) && m->opcode != 8) {}
     REQUIRE(m);
     CHECK(m->close_code() == 1001);
+}
+
+TEST_CASE("message and light-edit floods are rate limited, then closed with 1008", "[server][limits]") {
+    ServerFixture f("secret", 64, [](RenderServerOptions& o) {
+        o.max_message_rate = 20.0;
+        o.max_edit_rate = 2.0;
+    });
+    {   // 60 pings at once: the first burst (20) is answered, the rest dropped
+        // with rate_limited; the 11th bad message closes it.
+        WsTestClient flood(f.server->port(), f.pump());
+        expect_hello(flood, f);
+        for (int i = 0; i < 60; ++i) flood.send_text(R"({"type":"ping","v":1,"id":)" + std::to_string(i) + R"(,"time":1})");
+        int pongs = 0, limited = 0, close = 0;
+        while (auto m = flood.receive(f.pump(), 3000)) {
+            if (m->opcode == 8) { close = m->close_code(); break; }
+            if (m->opcode != 1) continue;
+            pongs += m->text().find("\"pong\"") != std::string::npos;
+            limited += m->text().find("rate_limited") != std::string::npos;
+        }
+        CHECK(pongs >= 19);
+        CHECK(pongs <= 22);
+        CHECK(limited == 11);
+        CHECK(close == 1008);
+    }
+    {   // Light edits with the right token: 2 per second, bursts of 2.
+        WsTestClient editor(f.server->port(), f.pump());
+        expect_hello(editor, f);
+        for (int i = 0; i < 5; ++i)
+            editor.send_text(R"({"type":"light","token":"secret","op":"change","index":0,"intensity":)" +
+                             std::to_string(5 + i) + "}");
+        int lights = 0, limited = 0;
+        for (int i = 0; i < 400 && lights + limited < 1 + 2 + 3; ++i) {
+            auto m = editor.receive(f.pump(), 50);
+            if (!m || m->opcode != 1) continue;
+            lights += m->text().find("\"type\":\"lights\"") != std::string::npos;
+            limited += m->text().find("rate_limited") != std::string::npos;
+        }
+        CHECK(lights == 1 + 2);   // the list after hello, then one per accepted edit
+        CHECK(limited == 3);
+        CHECK_FALSE(editor.closed());
+        // A steady editor within the rate is never limited.
+        limited = 0;
+        for (int i = 0; i < 3; ++i) {
+            const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
+            while (std::chrono::steady_clock::now() < until) f.server->step(5);
+            editor.send_text(R"({"type":"light","token":"secret","op":"change","index":0,"intensity":9})");
+            if (auto t = next_text_of_type(editor, f, "lights")) continue;
+            FAIL("no lights list after a steady edit");
+        }
+    }
+}
+
+TEST_CASE("only the server's own and allowed origins may open the WebSocket", "[server][limits]") {
+    ServerFixture f("secret", 64, [](RenderServerOptions& o) { o.network.allowed_origins = {"https://app.example"}; });
+    auto connects = [&](const std::string& headers) {
+        try {
+            WsTestClient c(f.server->port(), f.pump(), "lightcast.v1", headers);
+            expect_hello(c, f);
+            return true;
+        } catch (const std::runtime_error& e) {
+            INFO(e.what());
+            CHECK(std::string(e.what()).find("403") != std::string::npos);
+            return false;
+        }
+    };
+    CHECK(connects("Origin: https://app.example\r\n"));
+    CHECK(connects("Origin: http://127.0.0.1\r\n"));        // same host as the Host header: its own page
+    CHECK_FALSE(connects("Origin: https://evil.example\r\n"));
+    CHECK_FALSE(connects("Origin: https://app.example.evil\r\n"));
+    CHECK_FALSE(connects(""));                                 // no Origin at all
+    const auto status = nlohmann::json::parse(http_get(f.server->port(), "/status", f.pump()).second);
+    CHECK(status["refused_handshakes"] == 3);
 }

@@ -114,6 +114,8 @@ double RenderServer::now() const {
 std::string RenderServer::on_open(int client) {
     ClientState& c = clients_[client];
     c.stats_time = now();
+    c.messages = RateLimiter(options_.max_message_rate, std::max(options_.max_message_rate, 1.0));
+    c.edits = RateLimiter(options_.max_edit_rate, std::max(options_.max_edit_rate, 1.0));
     if (options_.per_client_specular) {
         // Starts from the shared lightmap; its own view's A replaces the
         // shared one as soon as it sends a camera.
@@ -151,6 +153,10 @@ void RenderServer::reply_error(int client, const std::string& code, const std::s
 }
 
 void RenderServer::on_text(int client, std::string_view text) {
+    ClientState& state = clients_[client];
+    if (!state.messages.allow(now()))
+        return reply_error(client, proto::kRateLimited,
+                           cat("over ", options_.max_message_rate, " messages per second: message dropped"));
     auto parsed = proto::parse_client_message(text, options_.network.max_message_bytes);
     if (auto* err = std::get_if<proto::ParseError>(&parsed)) {
         if (const int close = proto::close_code_for(err->code)) net_->close_client(client, close, err->message);
@@ -173,7 +179,10 @@ void RenderServer::on_text(int client, std::string_view text) {
 }
 
 void RenderServer::handle(int client, const proto::LightEdit& edit) {
-    if (options_.token.empty() || edit.token != options_.token) {
+    if (!clients_[client].edits.allow(now()))
+        return reply_error(client, proto::kRateLimited,
+                           cat("over ", options_.max_edit_rate, " light edits per second: edit dropped"));
+    if (!proto::tokens_match(edit.token, options_.token)) {
         reply_error(client, proto::kUnauthorized, options_.token.empty() ? "this server takes no light edits (no --token)"
                                                                          : "light edit: wrong token");
         return;
@@ -348,6 +357,8 @@ void RenderServer::step(int timeout_ms) {
     if (t < next_frame_) return;
     next_frame_ = t + std::chrono::microseconds(static_cast<long long>(1e6 / options_.fps));
     frame();
+    recent_frame_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+    if (recent_frame_ms_.size() > 64) recent_frame_ms_.pop_front();
 }
 
 FloatImage RenderServer::client_lightmap(int client) const {
@@ -381,6 +392,11 @@ std::string RenderServer::status_json() const {
                           {"strategy", to_string(last_.strategy)},
                           {"marked_texels", last_.marked},
                           {"stages", stages},
+                          {"frame_ms", recent_frame_ms_.empty() ? 0.0 : recent_frame_ms_.back()},
+                          {"frame_ms_max64", recent_frame_ms_.empty() ? 0.0
+                                             : *std::max_element(recent_frame_ms_.begin(), recent_frame_ms_.end())},
+                          {"refused_handshakes", net_ ? net_->refused_handshakes() : 0},
+                          {"tls", net_ && net_->tls()},
                           {"uptime_s", seconds}}
         .dump();
 }

@@ -21,9 +21,11 @@
 #include "gi/update_scheduler.h"
 #include "streaming/lightmap_codec.h"
 #include "streaming/protocol.h"
+#include "streaming/rate_limiter.h"
 #include "streaming/stream_server.h"
 
 #include <chrono>
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -42,6 +44,11 @@ struct RenderServerOptions {
     bool per_client_specular = true;   // each client's stream has A for its own view
     std::string token;              // light edits need it; empty: edits refused
     int max_errors = 10;            // bad messages tolerated per client before a 1008 close
+    // Per client: messages of any kind, and light edits, per second (bursts of
+    // one second's worth); over it a message is dropped with `rate_limited`,
+    // which counts as a bad message. 0: no limit.
+    double max_message_rate = 200.0;
+    double max_edit_rate = 10.0;
     double stats_interval_s = 1.0;  // how often each client gets a `stats` message
 };
 
@@ -91,6 +98,7 @@ private:
         double traced_pose_time = -1.0;   // the pose its A was last traced for
         double last_frame_time = 0.0;   // server time its last frame was computed
         int errors = 0;
+        RateLimiter messages, edits;
         Texture specular;         // RGBA16F; A = the specular part for its view
         std::unique_ptr<LightmapEncoder> encoder;
         std::uint32_t frame_number = 0;
@@ -127,6 +135,7 @@ private:
     std::uint32_t frame_number_ = 0;
     std::uint64_t frames_encoded_ = 0, frames_computed_ = 0;
     FrameStats last_;
+    std::deque<double> recent_frame_ms_;   // wall time of the last frames, for /status
     double next_stats_ = 0.0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), next_frame_;
 };

@@ -40,6 +40,13 @@ int run_serve(int argc, char** argv) {
         .option("--fill-rows", "N", "fill budget: lightmap rows swept for stale texels per frame", "64")
         .option("--max-clients", "N", "more WebSocket clients are refused (close 1013)", "64")
         .option("--max-message-bytes", "B", "larger client messages close the socket (1009)", "65536")
+        .option("--max-message-rate", "N", "per client: messages per second (more are dropped with rate_limited;\n"
+                "over --max-errors bad messages close with 1008); 0: no limit", "200")
+        .option("--max-edit-rate", "N", "per client: light edits per second (likewise); 0: no limit", "10")
+        .option("--allow-origin", "LIST", "comma-separated origins (https://app.example.com) whose pages may open\n"
+                "the WebSocket besides the server's own; others get 403 (default: any origin)")
+        .option("--tls-cert", "PEM", "certificate (chain) file: serve https and wss on the port (needs --tls-key)")
+        .option("--tls-key", "PEM", "the certificate's private key file")
         .option("--web-root", "DIR", "folder served at /", LIGHTCAST_WEB_DIR)
         .option("--scene-dir", "DIR", "where the atlased scene is written and served from /scene/",
                 "(a fresh temporary folder)");
@@ -71,6 +78,25 @@ int run_serve(int argc, char** argv) {
     o.network.max_clients = parse_int("--max-clients", args.require("--max-clients"), 1, 10000);
     o.network.max_message_bytes =
         static_cast<std::size_t>(parse_int("--max-message-bytes", args.require("--max-message-bytes"), 256, 1 << 26));
+    o.max_message_rate = parse_float("--max-message-rate", args.require("--max-message-rate"));
+    o.max_edit_rate = parse_float("--max-edit-rate", args.require("--max-edit-rate"));
+    if (!(o.max_message_rate >= 0.0) || !(o.max_edit_rate >= 0.0))
+        throw UsageError("--max-message-rate and --max-edit-rate must be >= 0");
+    if (auto origins = args.get("--allow-origin")) {
+        for (std::size_t start = 0; start <= origins->size();) {
+            std::size_t end = origins->find(',', start);
+            if (end == std::string::npos) end = origins->size();
+            std::string origin = origins->substr(start, end - start);
+            while (!origin.empty() && origin.back() == '/') origin.pop_back();   // "https://a.b/" is "https://a.b"
+            if (origin.find("://") == std::string::npos)
+                throw UsageError("--allow-origin " + origin + ": expected scheme://host[:port]");
+            o.network.allowed_origins.push_back(origin);
+            start = end + 1;
+        }
+    }
+    if (args.has("--tls-cert") != args.has("--tls-key")) throw UsageError("--tls-cert and --tls-key go together");
+    o.network.tls_cert = args.get_or("--tls-cert", "");
+    o.network.tls_key = args.get_or("--tls-key", "");
     o.network.web_root = args.require("--web-root");
     std::string scene_dir = args.require("--scene-dir");
     if (scene_dir == "(a fresh temporary folder)") scene_dir = fresh_scene_dir("serve");
@@ -84,8 +110,9 @@ int run_serve(int argc, char** argv) {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::printf("lightcast serving %s on http://%s:%d/ (WebSocket /ws, status /status); Ctrl-C stops\n",
-                scene.source.c_str(), o.network.bind.c_str(), server.port());
+    std::printf("lightcast serving %s on %s://%s:%d/ (WebSocket /ws, status /status); Ctrl-C stops\n",
+                scene.source.c_str(), o.network.tls_cert.empty() ? "http" : "https", o.network.bind.c_str(),
+                server.port());
     std::fflush(stdout);
     while (!g_stop) server.step(5);
     log_info("shutting down: closing ", server.clients(), " client(s)");

@@ -1,0 +1,30 @@
+# Coverage-guided fuzz targets (docs/reliability.md). Each fuzz_*.cpp defines
+# LLVMFuzzerTestOneInput and is built two ways:
+# - always, as fuzz_replay_<target> (replay_main.cpp): ctest replays the seed
+#   corpus and every input that once crashed (regressions/<target>/);
+# - with -DLC_FUZZ=ON (clang), as a libFuzzer binary <target> (scripts/fuzz).
+set(LC_FUZZ_TARGETS)
+function(lc_fuzz_target name)
+  set(dirs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+    list(APPEND dirs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+  endif()
+  add_executable(fuzz_replay_${name} ${name}.cpp replay_main.cpp)
+  target_link_libraries(fuzz_replay_${name} PRIVATE ${ARGN})
+  add_test(NAME fuzz.replay.${name} COMMAND fuzz_replay_${name} ${dirs})
+  set_tests_properties(fuzz.replay.${name} PROPERTIES PASS_REGULAR_EXPRESSION "replayed [1-9][0-9]* inputs")
+  if(LC_FUZZ)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE ${ARGN})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    set(LC_FUZZ_TARGETS ${LC_FUZZ_TARGETS} ${name} PARENT_SCOPE)
+  endif()
+endfunction()
+lc_fuzz_target(fuzz_client_message lc_protocol)
+lc_fuzz_target(fuzz_frame lc_protocol)
+lc_fuzz_target(fuzz_gltf lc_engine)
+lc_fuzz_target(fuzz_light_spec lc_engine)
+lc_fuzz_target(fuzz_session lc_cli)
+if(LC_FUZZ)
+  add_custom_target(lc_fuzzers DEPENDS ${LC_FUZZ_TARGETS})
+endif()
