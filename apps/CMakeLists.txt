@@ -7,6 +7,7 @@ add_library(lc_cli STATIC
   common/render_server.cpp
   common/experiments.cpp
   common/page_runner.cpp
+  common/soak_client.cpp
 )
 target_link_libraries(lc_cli PUBLIC lc_gi lc_streaming)
 
@@ -25,6 +26,7 @@ add_executable(lightcast
   lightcast/cmd_serve.cpp
   lightcast/cmd_compare.cpp
   lightcast/cmd_bench_web.cpp
+  lightcast/cmd_bench_soak.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
 target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web"

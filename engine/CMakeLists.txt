@@ -9,6 +9,8 @@ add_custom_command(
 add_library(lc_engine STATIC
   # scene data and loading (no GL)
   log.cpp
+  atomic_file.cpp
+  fault_injection.cpp
   scene.cpp
   mesh_builder.cpp
   mesh_cleanup.cpp

@@ -57,8 +57,15 @@ public:
                                        EGL_CONTEXT_MINOR_VERSION, kRequiredMinor,
                                        EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT};
         if (o.debug) attribs.insert(attribs.end(), {EGL_CONTEXT_OPENGL_DEBUG, EGL_TRUE});
+        // A GPU reset then shows in glGetGraphicsResetStatus (the server checks
+        // it each frame) instead of as undefined behaviour; drivers without
+        // robustness get a plain context.
+        std::vector<EGLint> robust = attribs;
+        robust.insert(robust.end(), {EGL_CONTEXT_OPENGL_RESET_NOTIFICATION_STRATEGY, EGL_LOSE_CONTEXT_ON_RESET});
+        robust.push_back(EGL_NONE);
         attribs.push_back(EGL_NONE);
-        context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, attribs.data());
+        context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, robust.data());
+        if (context_ == EGL_NO_CONTEXT) context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, attribs.data());
         if (context_ == EGL_NO_CONTEXT)
             throw std::runtime_error(cat("EGL: cannot create an OpenGL ", kRequiredMajor, ".", kRequiredMinor,
                                          " core context (eglCreateContext error 0x", std::hex, eglGetError(), ")"));
@@ -247,7 +254,10 @@ void GlContext::initialize(bool debug) {
 }
 
 std::string GlContext::describe() const {
-    return cat(info_.version, " on ", info_.renderer, " (", to_string(backend_), ")");
+    GLint strategy = GL_NO_RESET_NOTIFICATION;
+    glGetIntegerv(GL_RESET_NOTIFICATION_STRATEGY, &strategy);
+    return cat(info_.version, " on ", info_.renderer, " (", to_string(backend_),
+               strategy == GL_LOSE_CONTEXT_ON_RESET ? ", reports GPU resets" : "", ")");
 }
 
 void check_gl_capabilities(const GlInfo& i) {

@@ -1,5 +1,6 @@
 #include "engine/gltf_writer.h"
 
+#include "engine/atomic_file.h"
 #include "engine/image_io.h"
 #include "engine/log.h"
 
@@ -142,12 +143,10 @@ void write_gltf(const Scene& scene, const std::filesystem::path& gltf_path) {
     if (!used.empty()) doc["extensionsUsed"] = used;
 
     doc["buffers"] = json::array({{{"uri", bin_path.filename().string()}, {"byteLength", bin.bytes().size()}}});
-    std::ofstream bout(bin_path, std::ios::binary);
-    bout.write(bin.bytes().data(), static_cast<std::streamsize>(bin.bytes().size()));
-    if (!bout) throw std::runtime_error(cat(bin_path.string(), ": cannot write"));
-    std::ofstream out(gltf_path);
-    out << doc.dump(1) << '\n';
-    if (!out) throw std::runtime_error(cat(gltf_path.string(), ": cannot write"));
+    // The buffer first: a .gltf on disk always has its .bin.
+    write_bytes_atomically(bin_path, bin.bytes());
+    const std::string text = doc.dump(1) + '\n';
+    write_bytes_atomically(gltf_path, text);
 }
 
 }  // namespace lc

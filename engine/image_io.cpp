@@ -1,5 +1,6 @@
 #include "engine/image_io.h"
 
+#include "engine/atomic_file.h"
 #include "engine/log.h"
 
 #include <stb/stb_image.h>
@@ -7,7 +8,10 @@
 #include <tinyexr.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <vector>
 #include <stdexcept>
 
 namespace lc {
@@ -36,8 +40,16 @@ ByteImage to_display(const FloatImage& linear, float exposure_ev) {
 }
 
 void write_png(const std::filesystem::path& path, const ByteImage& image) {
-    if (!stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(), image.width * 4))
-        throw std::runtime_error(cat(path.string(), ": cannot write PNG"));
+    // Encoded in memory, then written with every error checked (stb's own
+    // file writer ignores a short write).
+    std::vector<char> png;
+    const auto append = [](void* context, void* data, int size) {
+        auto* out = static_cast<std::vector<char>*>(context);
+        out->insert(out->end(), static_cast<char*>(data), static_cast<char*>(data) + size);
+    };
+    if (!stbi_write_png_to_func(append, &png, image.width, image.height, 4, image.rgba.data(), image.width * 4))
+        throw std::runtime_error(cat(path.string(), ": cannot encode PNG"));
+    write_bytes_atomically(path, png);
 }
 
 void write_image(const std::filesystem::path& path, const FloatImage& image, float exposure_ev) {
@@ -46,12 +58,17 @@ void write_image(const std::filesystem::path& path, const FloatImage& image, flo
     if (ext == ".png") {
         write_png(path, to_display(image, exposure_ev));
     } else if (ext == ".exr") {
-        const char* err = nullptr;
-        if (SaveEXR(image.rgba.data(), image.width, image.height, 4, /*fp16=*/0, path.c_str(), &err) != TINYEXR_SUCCESS) {
-            std::string msg = err ? err : "unknown error";
-            if (err) FreeEXRErrorMessage(err);
-            throw std::runtime_error(cat(path.string(), ": cannot write EXR: ", msg));
-        }
+        write_file_atomically(path, [&](const std::filesystem::path& temporary) {
+            const char* err = nullptr;
+            errno = 0;
+            if (SaveEXR(image.rgba.data(), image.width, image.height, 4, /*fp16=*/0, temporary.c_str(), &err) !=
+                TINYEXR_SUCCESS) {
+                std::string msg = err ? err : "unknown error";
+                if (err) FreeEXRErrorMessage(err);
+                if (errno) msg += cat(" (", std::strerror(errno), ")");
+                throw std::runtime_error(cat(path.string(), ": cannot write EXR: ", msg));
+            }
+        });
     } else {
         throw std::runtime_error(cat(path.string(), ": unknown image type (use .png or .exr)"));
     }

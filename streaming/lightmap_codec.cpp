@@ -1,5 +1,7 @@
 #include "streaming/lightmap_codec.h"
 
+#include "engine/fault_injection.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
@@ -413,7 +415,7 @@ std::vector<std::uint8_t> FrameEncoder::encode(const ByteImage& frame, bool forc
     int count = 0;
     x264_picture_t out_pic;
     impl_->last_error.clear();
-    const int bytes = x264_encoder_encode(impl_->enc, &nals, &count, &pic, &out_pic);
+    const int bytes = fault_due("encoder") ? -1 : x264_encoder_encode(impl_->enc, &nals, &count, &pic, &out_pic);
     if (bytes < 0) throw std::runtime_error(impl_->why("x264_encoder_encode failed on frame " + std::to_string(frames_)));
     if (bytes == 0 || count == 0)
         throw std::runtime_error("lightmap codec: x264 delayed frame " + std::to_string(frames_) +

@@ -186,6 +186,10 @@ StreamServer::ClientTraffic StreamServer::traffic(int client) const {
     return it == clients_.end() ? ClientTraffic{} : it->second.traffic;
 }
 
+void StreamServer::resync_all() {
+    for (auto& [id, c] : clients_) c.needs_key = true;
+}
+
 bool StreamServer::any_client_needs_key() const {
     for (const auto& [id, c] : clients_)
         if (c.needs_key && !c.close_code) return true;

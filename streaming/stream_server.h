@@ -63,6 +63,8 @@ public:
     // (new, or resyncing) only receives key frames.
     void broadcast_frame(const std::vector<std::uint8_t>& frame, bool key);
     bool any_client_needs_key() const;
+    // Every client waits for a key frame again (a new encoder's stream).
+    void resync_all();
     // Queues a frame for one client (its own stream); false when it was not
     // queued (unknown or closing client, or a delta frame while it needs a key).
     bool send_frame(int client, const std::vector<std::uint8_t>& frame, bool key);

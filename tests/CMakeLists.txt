@@ -83,6 +83,20 @@ cli_test(bench.stream ok "lightmap stream .* kbit/s.*server time per frame with 
          --client-size 96x54 --out ${CLI_OUT}/bench-stream)
 cli_test(error.bad-session fail "session_missing.json: cannot read"
          ${LC} session --script ${CLI_OUT}/session_missing.json --out ${CLI_OUT}/x)
+# Reliability (docs/reliability.md): a short soak of a real server under
+# churning, misbehaving clients; a fault that stops serving exits 3; TLS
+# files that cannot be read are a clear error.
+cli_test(bench.soak ok "0 crashes.*0 wrong close codes, 0 wrong and 0 missing log lines.*SIGTERM: exit 0.*all checks passed"
+         ${LC} bench soak --clients 16 --minutes 0.5 --lifetime 2,8 --out ${CLI_OUT}/bench-soak)
+cli_test(bench.soak.help ok "SIGTERM.*--clients.*--minutes" ${LC} bench soak --help)
+cli_test(error.serve-tls-missing fail "nope.pem: cannot read"
+         ${LC} serve --lightmap 32 --voxels 16 --port 0 --tls-cert ${CLI_OUT}/nope.pem --tls-key ${CLI_OUT}/nope.pem)
+cli_test(error.serve-tls-half fail "--tls-cert and --tls-key go together" ${LC} serve --tls-cert x.pem)
+cli_test(error.serve-origin fail "--allow-origin example.com: expected scheme://host" ${LC} serve --allow-origin example.com)
+add_test(NAME cli.serve.gpu-lost
+         COMMAND ${CMAKE_COMMAND} -DEXPECT=fail -DREGEX=GPU.context.was.lost.*restart -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.cmake
+                 -- ${LC} serve --lightmap 32 --voxels 16 --port 0)
+set_tests_properties(cli.serve.gpu-lost PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIGHTCAST_FAULTS=gl-context-lost@5")
 cli_test(error.bad-backend fail "unknown GL backend 'vulkan'" ${LC} render --gl vulkan --out ${CLI_OUT}/x.png)
 
 # A real window: GLFW under Xvfb.
@@ -103,6 +117,9 @@ if(TARGET lightcast-studio)
            ${STUDIO} --scene ${CLI_OUT}/nope.gltf)
   cli_test(studio.error.screenshot-needs-frames fail "--screenshot and --check need --frames N"
            ${STUDIO} --screenshot ${CLI_OUT}/x.png)
+  add_test(NAME studio.export-full-disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/export_full_disk.sh ${STUDIO})
+  set_tests_properties(studio.export-full-disk PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless"
+                       PASS_REGULAR_EXPRESSION "clear error, earlier export intact")
   cli_test(studio.export ok "exported .*lightmap.exr, lightmap.png, scene.gltf \\(64x64, [0-9]+ valid texels, 0 NaN texels"
            ${STUDIO} --lightmap 64 --voxels 32 --export ${CLI_OUT}/studio-export)
   if(XVFB_RUN)
@@ -121,6 +138,10 @@ if(NOT NODE)
 endif()
 add_test(NAME browser.page COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/page_test.mjs ${LC})
 set_tests_properties(browser.page PROPERTIES TIMEOUT 300 ENVIRONMENT "EGL_PLATFORM=surfaceless")
+# The page over https + wss with a self-signed certificate (openssl makes it).
+add_test(NAME browser.tls COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/tls_test.mjs ${LC})
+set_tests_properties(browser.tls PROPERTIES TIMEOUT 300 ENVIRONMENT "EGL_PLATFORM=surfaceless"
+                     PASS_REGULAR_EXPRESSION "all TLS checks passed")
 cli_test(compare.cornell ok "native vs web: SSIM 0.9[7-9]"
          ${LC} compare --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare)
 cli_test(compare.help ok "--out.*--size" ${LC} compare --help)

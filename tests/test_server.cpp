@@ -2,6 +2,7 @@
 // WebSocket clients (tests/ws_test_client.h), frames decoded with libavcodec.
 #include "apps/common/render_server.h"
 #include "engine/atlas.h"
+#include "engine/fault_injection.h"
 #include "engine/scene_loader.h"
 #include "tests/gl_fixture.h"
 #include "tests/h264_decoder.h"
@@ -457,4 +458,97 @@ TEST_CASE("only the server's own and allowed origins may open the WebSocket", "[
     CHECK_FALSE(connects(""));                                 // no Origin at all
     const auto status = nlohmann::json::parse(http_get(f.server->port(), "/status", f.pump()).second);
     CHECK(status["refused_handshakes"] == 3);
+}
+
+namespace {
+
+// Arms faults for one test and disarms them however it ends.
+struct ScopedFaults {
+    explicit ScopedFaults(const std::string& spec) { set_faults(spec); }
+    ~ScopedFaults() { set_faults(""); }
+};
+
+int close_code_of(WsTestClient& c, ServerFixture& f) {
+    while (auto m = c.receive(f.pump(), 3000))
+        if (m->opcode == 8) return m->close_code();
+    return 0;
+}
+
+}  // namespace
+
+TEST_CASE("an encoder failure closes only that client's stream, with 1011", "[server][faults]") {
+    ServerFixture f;
+    WsTestClient a(f.server->port(), f.pump()), b(f.server->port(), f.pump());
+    expect_hello(a, f);
+    expect_hello(b, f);
+    REQUIRE(next_frame(a, f));
+    REQUIRE(next_frame(b, f));
+    const std::vector<int> ids = f.server->client_ids();
+    REQUIRE(ids.size() == 2);
+    {
+        ScopedFaults fault("encoder@1");   // the next encode fails: client a's (ids in order)
+        a.send_text(camera_json(1.0, {0.2f, 1.1f, 3.3f}));
+        CHECK(close_code_of(a, f) == 1011);
+    }
+    // b goes on: its camera still brings frames.
+    b.send_text(camera_json(1.0, {-0.3f, 1.0f, 3.2f}));
+    b.send_text(camera_json(1.1, {-0.4f, 1.0f, 3.2f}));
+    CHECK(next_frame(b, f));
+    for (int i = 0; i < 20 && f.server->clients() > 1; ++i) f.server->step(2);
+    CHECK(f.server->clients() == 1);
+}
+
+TEST_CASE("the shared encoder recovers from one failure with a key frame; failing on and on is a ServerFault", "[server][faults]") {
+    ServerFixture f("secret", 64, [](RenderServerOptions& o) { o.per_client_specular = false; });
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    REQUIRE(next_frame(c, f));
+    {
+        ScopedFaults fault("encoder@1");
+        c.send_text(camera_json(1.0, {0.2f, 1.1f, 3.3f}));
+        c.send_text(camera_json(1.1, {0.3f, 1.1f, 3.3f}));
+        const auto frame = next_frame(c, f);
+        REQUIRE(frame);
+        CHECK(frame->first.key_frame);   // a new encoder: the stream restarts with a key frame
+    }
+    ScopedFaults fault("encoder");   // every encode fails from now on
+    bool threw = false;
+    try {
+        for (int i = 0; i < 20; ++i) {
+            c.send_text(camera_json(2.0 + i, {0.2f + 0.05f * i, 1.1f, 3.3f}));
+            for (int k = 0; k < 10; ++k) f.server->step(2);
+        }
+    } catch (const ServerFault& e) {
+        threw = true;
+        CHECK(std::string(e.what()).find("failed 3 frames in a row") != std::string::npos);
+    }
+    CHECK(threw);
+    CHECK(close_code_of(c, f) == 1011);
+}
+
+TEST_CASE("a lost GPU context closes every client with 1011 and stops the server", "[server][faults]") {
+    ServerFixture f;
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    REQUIRE(next_frame(c, f));
+    ScopedFaults fault("gl-context-lost");
+    CHECK_THROWS_AS([&] { for (int i = 0; i < 100; ++i) f.server->step(2); }(), ServerFault);
+    std::optional<WsMessage> m;
+    while ((m = c.receive([] {}, 2000)) && m->opcode != 8) {}
+    REQUIRE(m);
+    CHECK(m->close_code() == 1011);
+}
+
+TEST_CASE("a served scene file that vanishes is written again", "[server][faults]") {
+    ServerFixture f("secret", 64, [](RenderServerOptions& o) { o.file_check_interval_s = 0.05; });
+    const auto gltf = f.dir / "scene" / "scene.gltf";
+    REQUIRE(std::filesystem::exists(gltf));
+    const auto size = std::filesystem::file_size(gltf);
+    std::filesystem::remove_all(f.dir / "scene");
+    for (int i = 0; i < 100 && !std::filesystem::exists(gltf); ++i) f.server->step(2);
+    REQUIRE(std::filesystem::exists(gltf));
+    CHECK(std::filesystem::file_size(gltf) == size);
+    const auto [status, body] = http_get(f.server->port(), "/scene/scene.gltf", f.pump());
+    CHECK(status == 200);
+    CHECK(body.find("\"asset\"") != std::string::npos);
 }

@@ -1,5 +1,6 @@
 #include "apps/common/render_server.h"
 
+#include "engine/fault_injection.h"
 #include "engine/gltf_writer.h"
 #include "engine/log.h"
 #include "engine/shader.h"
@@ -87,6 +88,14 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     if (options_.network.shader_root.empty()) options_.network.shader_root = shader_dir();
     std::filesystem::create_directories(options_.network.scene_root);
     write_gltf(scene, options_.network.scene_root / "scene.gltf");
+    const auto watch = [](const std::filesystem::path& path) {
+        std::error_code ec;
+        WatchedFile w{path, std::filesystem::file_size(path, ec), std::filesystem::last_write_time(path, ec), false};
+        return w;
+    };
+    for (const auto& entry : std::filesystem::directory_iterator(options_.network.scene_root))
+        if (entry.is_regular_file()) served_files_.push_back(watch(entry.path()));
+    if (std::error_code ec; std::filesystem::is_regular_file(scene.source, ec)) source_file_ = watch(scene.source);
     StreamServerHooks hooks;
     hooks.on_open = [this](int c) { return on_open(c); };
     hooks.on_ready = [this](int c) { on_ready(c); };
@@ -261,6 +270,66 @@ void RenderServer::frame() {
     else send_shared_frame(changed);
 }
 
+void RenderServer::close_all(int code, const std::string& reason) {
+    if (!net_) return;
+    for (const int id : client_ids()) net_->close_client(id, code, reason);
+    for (int i = 0; i < 50 && net_->client_count() > 0; ++i) net_->service(10);
+}
+
+void RenderServer::fail(const std::string& why) {
+    log_error(why, "; closing every client with 1011");
+    close_all(proto::kCloseInternal, why.substr(0, 120));
+    throw ServerFault(why);
+}
+
+void RenderServer::check_gpu() {
+    // With EGL's lose-context-on-reset strategy a GPU reset shows here; the
+    // context's objects are gone, so the server cannot carry on.
+    const GLenum reset = fault_due("gl-context-lost") ? GL_UNKNOWN_CONTEXT_RESET : glGetGraphicsResetStatus();
+    if (reset == GL_NO_ERROR) return;
+    const char* what = reset == GL_GUILTY_CONTEXT_RESET     ? "caused by this server"
+                       : reset == GL_INNOCENT_CONTEXT_RESET ? "caused by another process"
+                                                            : "cause unknown";
+    fail(cat("the GPU context was lost (reset ", what, "); restart the server"));
+}
+
+void RenderServer::check_files() {
+    // The page loads /scene/ from files on disk: one that vanished (a cleaner
+    // of /tmp) or changed is written again from the scene in memory.
+    bool rewrite = false;
+    for (const WatchedFile& w : served_files_) {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(w.path, ec);
+        if (ec || size != w.size) {
+            log_warn("served scene file ", w.path.string(), ec ? " vanished" : " changed", "; writing it again");
+            rewrite = true;
+        }
+    }
+    if (rewrite) {
+        try {
+            std::filesystem::create_directories(options_.network.scene_root);
+            write_gltf(scene_, options_.network.scene_root / "scene.gltf");
+            for (WatchedFile& w : served_files_) {
+                std::error_code ec;
+                w.size = std::filesystem::file_size(w.path, ec);
+            }
+        } catch (const std::exception& e) {
+            log_error("cannot write the served scene again: ", e.what(), " (the page cannot load it until this is fixed)");
+        }
+    }
+    // The source glTF is read once: tell the operator an edit needs a restart.
+    if (source_file_) {
+        std::error_code ec, ec2;
+        const auto size = std::filesystem::file_size(source_file_->path, ec);
+        const auto mtime = std::filesystem::last_write_time(source_file_->path, ec2);
+        const bool changed = ec || ec2 || size != source_file_->size || mtime != source_file_->mtime;
+        if (changed && !source_file_->reported)
+            log_warn("the scene file ", source_file_->path.string(), ec ? " vanished" : " changed on disk",
+                     "; still serving the scene loaded at start (restart the server to load it)");
+        source_file_->reported = changed;
+    }
+}
+
 void RenderServer::send_per_client_frames(bool changed) {
     StageTimer timer;
     std::optional<FloatImage> shared;
@@ -280,9 +349,16 @@ void RenderServer::send_per_client_frames(bool changed) {
         if (!shared) shared = baker_->read_lightmap();
         bool is_key = false;
         std::vector<std::uint8_t> au;
-        {
+        if (!c.encoder) continue;   // its encoder failed: it is being closed
+        try {
             StageScope scope(&timer, "encode");
             au = c.encoder->encode(with_alpha_of(*shared, baker_->read_texture(c.specular.id())), need_key, &is_key);
+        } catch (const std::exception& e) {
+            // One client's stream is lost, not the others'.
+            log_error("client ", id, ": ", e.what(), "; closing it with 1011");
+            c.encoder.reset();
+            net_->close_client(id, proto::kCloseInternal, "encoder error");
+            continue;
         }
         proto::FrameHeader header;
         header.key_frame = is_key;
@@ -310,7 +386,20 @@ void RenderServer::send_shared_frame(bool changed) {
     const bool need_key = net_->any_client_needs_key();
     if (!changed && !need_key) return;
     bool is_key = false;
-    const std::vector<std::uint8_t> au = shared_encoder_->encode(baker_->read_lightmap(), need_key, &is_key);
+    std::vector<std::uint8_t> au;
+    try {
+        au = shared_encoder_->encode(baker_->read_lightmap(), need_key, &is_key);
+        encoder_failures_ = 0;
+    } catch (const std::exception& e) {
+        // A fresh encoder and a key frame for everyone next frame; give up
+        // after max_encoder_failures in a row.
+        if (++encoder_failures_ >= options_.max_encoder_failures)
+            fail(cat("the encoder failed ", encoder_failures_, " frames in a row (", e.what(), ")"));
+        log_error(e.what(), "; starting a new encoder, clients resync on its key frame");
+        shared_encoder_ = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve);
+        net_->resync_all();
+        return;
+    }
     proto::FrameHeader header;
     header.key_frame = is_key;
     header.frame_number = frame_number_++;
@@ -354,9 +443,14 @@ void RenderServer::step(int timeout_ms) {
         next_stats_ = now() + options_.stats_interval_s;
         send_stats();
     }
+    if (net_ && now() >= next_file_check_) {
+        next_file_check_ = now() + options_.file_check_interval_s;
+        check_files();
+    }
     if (t < next_frame_) return;
     next_frame_ = t + std::chrono::microseconds(static_cast<long long>(1e6 / options_.fps));
     frame();
+    check_gpu();
     recent_frame_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
     if (recent_frame_ms_.size() > 64) recent_frame_ms_.pop_front();
 }

@@ -29,6 +29,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 
 namespace lc {
 
@@ -50,6 +51,17 @@ struct RenderServerOptions {
     double max_message_rate = 200.0;
     double max_edit_rate = 10.0;
     double stats_interval_s = 1.0;  // how often each client gets a `stats` message
+    // How often the served scene files and the source scene file are checked
+    // (a vanished served file is written again; a changed source is logged).
+    double file_check_interval_s = 2.0;
+    int max_encoder_failures = 3;   // shared stream: failed encodes in a row before the server gives up
+};
+
+// The server cannot go on (its GPU context was lost, its encoder keeps
+// failing): every client was closed with 1011; restart it.
+class ServerFault : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
 };
 
 class RenderServer {
@@ -67,6 +79,8 @@ public:
     // Services the network only (benchmarks that run frames themselves).
     void service(int timeout_ms) { if (net_) net_->service(timeout_ms); }
     void shutdown() { if (net_) net_->shutdown(); }
+    // Closes every client with `code` (e.g. 1011 before exiting on a fault).
+    void close_all(int code, const std::string& reason);
 
     // A viewer in this process (the studio): it marks like a client, and the
     // shared lightmap's A (lightmap()) follows it.
@@ -116,6 +130,9 @@ private:
     void send_per_client_frames(bool changed);
     void send_shared_frame(bool changed);
     void send_stats();
+    void check_files();
+    void check_gpu();
+    [[noreturn]] void fail(const std::string& why);
     double now() const;
 
     const Scene& scene_;
@@ -136,6 +153,16 @@ private:
     std::uint64_t frames_encoded_ = 0, frames_computed_ = 0;
     FrameStats last_;
     std::deque<double> recent_frame_ms_;   // wall time of the last frames, for /status
+    int encoder_failures_ = 0;             // shared encoder, in a row
+    struct WatchedFile {
+        std::filesystem::path path;
+        std::uintmax_t size = 0;
+        std::filesystem::file_time_type mtime{};
+        bool reported = false;
+    };
+    std::vector<WatchedFile> served_files_;   // what the page loads from /scene/
+    std::optional<WatchedFile> source_file_;  // the glTF the scene was loaded from
+    double next_file_check_ = 0.0;
     double next_stats_ = 0.0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), next_frame_;
 };

@@ -24,7 +24,10 @@ int run_serve(int argc, char** argv) {
                    "lightmap, then serves until SIGINT/SIGTERM on one port: HTTP for the web page (web/),\n"
                    "the atlased scene (/scene/scene.gltf) and /status (JSON), and the lightcast.v1\n"
                    "WebSocket (/ws) with H.264 lightmap frames. Clients' cameras drive VRLM; light edits\n"
-                   "need --token. The protocol is in docs/protocol.md.");
+                   "need --token. The protocol is in docs/protocol.md. Exit status: 0 after SIGINT/SIGTERM\n"
+                   "(every client gets a 1001 close frame), 1 on a start-up error, 3 when serving cannot go on\n"
+                   "(a lost GPU context, a failing encoder: clients get 1011; restart it). Limits and faults:\n"
+                   "docs/server.md, docs/reliability.md.");
     add_scene_options(args);
     add_gl_option(args);
     add_gi_options(args);
@@ -105,16 +108,23 @@ int run_serve(int argc, char** argv) {
     Scene scene = load_scene_from_args(args);
     atlas_for_lightmap(scene, o.bake.lightmap);
     auto context = create_context_from_args(args);
+    // From here a SIGTERM waits for the first lightmap, then exits 0.
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
     log_info("computing the first lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ", ", o.bake.voxels, "^3 voxels)...");
     RenderServer server(scene, o);
 
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
     std::printf("lightcast serving %s on %s://%s:%d/ (WebSocket /ws, status /status); Ctrl-C stops\n",
                 scene.source.c_str(), o.network.tls_cert.empty() ? "http" : "https", o.network.bind.c_str(),
                 server.port());
     std::fflush(stdout);
-    while (!g_stop) server.step(5);
+    try {
+        while (!g_stop) server.step(5);
+    } catch (const ServerFault& e) {
+        // The clients already got 1011; a supervisor should restart us.
+        std::fprintf(stderr, "lightcast serve: %s\n", e.what());
+        return 3;
+    }
     log_info("shutting down: closing ", server.clients(), " client(s)");
     server.shutdown();
     return 0;

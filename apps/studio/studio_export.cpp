@@ -6,7 +6,11 @@
 #include "engine/log.h"
 #include "gi/lightmap_baker.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <vector>
 
 namespace lc {
 
@@ -33,11 +37,28 @@ ExportResult bake_and_export(const StudioSession& session, const glm::vec3& eye,
     const BakeStats stats = baker.bake();
     const FloatImage lightmap = baker.read_lightmap();
 
-    write_image(dir / "lightmap.exr", lightmap);
-    write_image(dir / "lightmap.png", lightmap);
+    // Everything goes to a staging folder first and is moved in only when all
+    // of it was written: a full disk leaves the previous export as it was.
     Scene scene = session.scene();
     scene.lights = session.lights();
-    write_gltf(scene, dir / "scene.gltf");
+    const std::filesystem::path stage = dir / cat(".export-", ::getpid());
+    try {
+        std::filesystem::remove_all(stage);
+        std::filesystem::create_directories(stage);
+        write_image(stage / "lightmap.exr", lightmap);
+        write_image(stage / "lightmap.png", lightmap);
+        write_gltf(scene, stage / "scene.gltf");
+        std::vector<std::filesystem::path> files;
+        for (const auto& entry : std::filesystem::directory_iterator(stage)) files.push_back(entry.path());
+        // The .gltf last: whoever reads it finds its buffer and textures.
+        std::stable_partition(files.begin(), files.end(), [](const auto& p) { return p.extension() != ".gltf"; });
+        for (const auto& file : files) std::filesystem::rename(file, dir / file.filename());
+        std::filesystem::remove(stage);
+    } catch (const std::exception& e) {
+        std::error_code ignored;
+        std::filesystem::remove_all(stage, ignored);
+        throw std::runtime_error(cat("export to ", dir.string(), " failed, nothing was replaced: ", e.what()));
+    }
 
     ExportResult r;
     r.dir = dir;

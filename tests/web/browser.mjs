@@ -12,6 +12,7 @@ export async function launch({ width = 640, height = 480 } = {}) {
     executablePath: process.env.LIGHTCAST_CHROMIUM || '/usr/bin/chromium',
     headless: true,
     viewport: { width, height },
+    ignoreHTTPSErrors: true,   // the TLS test's self-signed certificate
     args: ['--no-sandbox', '--disable-gpu', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--use-gl=angle',
            '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run',
            '--disable-quic', '--autoplay-policy=no-user-gesture-required'],

@@ -12,7 +12,7 @@ export function startServer(binary, args, { port = 0, timeout = 120000 } = {}) {
     const timer = setTimeout(() => { if (!done) { child.kill('SIGKILL'); reject(new Error(`server did not start in ${timeout} ms:\n${out}`)); } }, timeout);
     const onData = (d) => {
       out += d;
-      const m = out.match(/serving .* on (http:\/\/[0-9.]+:(\d+)\/)/);
+      const m = out.match(/serving .* on (https?:\/\/[0-9.]+:(\d+)\/)/);
       if (m && !done) {
         done = true;
         clearTimeout(timer);
