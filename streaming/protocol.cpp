@@ -193,10 +193,15 @@ json parse_envelope(std::string_view text, std::size_t max_bytes, std::string& t
     fail("message.type", "unknown type '" + shown + "' for a " + side + " message", kUnknownType);
 }
 
+// Division by a length that rounds to 1 would still move the last bit, so a
+// unit vector sent back and forth would drift: within rounding of 1, keep it
+// (found by tests/fuzz/fuzz_client_message: to_json is then a fixed point).
+double unit_scale(double len) { return std::abs(len - 1.0) <= 4.0 * std::numeric_limits<double>::epsilon() ? 1.0 : len; }
+
 glm::dvec3 normalized(const glm::dvec3& v, const std::string& where) {
     const double len = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
     if (!(len > 1e-12) || !std::isfinite(len)) fail(where, "expected a non-zero vector");
-    return v / len;
+    return v / unit_scale(len);
 }
 
 Ping parse_ping(const Fields& f) { return Ping{f.uinteger("id"), f.number("time")}; }
@@ -208,7 +213,8 @@ CameraMsg parse_camera(const Fields& f) {
     auto q = f.numbers<4>(f.need("orientation"), "orientation");
     const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     if (!(len > 1e-12) || !std::isfinite(len)) fail(f.name("orientation"), "expected a non-zero quaternion");
-    c.orientation = glm::dquat(q[3] / len, q[0] / len, q[1] / len, q[2] / len);  // glm: (w, x, y, z)
+    const double scale = unit_scale(len);
+    c.orientation = glm::dquat(q[3] / scale, q[0] / scale, q[1] / scale, q[2] / scale);  // glm: (w, x, y, z)
     c.fov_y_deg = f.number("fov_y_deg", 0.0, 179.0, true, true);
     c.aspect = f.number("aspect", 0.0, 20.0, true, false);
     c.time = f.number("time", 0.0);

@@ -213,21 +213,26 @@ void StreamServer::shutdown(int timeout_ms) {
 }
 
 int StreamServer::write_next(Client& c) {
-    if (c.close_code && c.queue.empty()) {
+    // As many queued messages as the socket takes now: the owner services the
+    // network only between frames, so one message per callback would let a
+    // slow frame rate starve a client of its replies (and of its close frame).
+    for (int written_now = 0; !c.queue.empty(); ++written_now) {
+        if (written_now > 0 && lws_send_pipe_choked(c.wsi)) break;
+        Outgoing& o = c.queue.front();
+        const std::size_t size = o.bytes.size() - LWS_PRE;
+        const int written = lws_write(c.wsi, o.bytes.data() + LWS_PRE, size, o.binary ? LWS_WRITE_BINARY : LWS_WRITE_TEXT);
+        if (written < static_cast<int>(size)) return -1;
+        bytes_sent_ += size;
+        frames_sent_ += o.frame;
+        c.traffic.bytes_sent += size;
+        c.traffic.frames_sent += o.frame;
+        c.queue.pop_front();
+    }
+    if (c.close_code && c.queue.empty() && !lws_send_pipe_choked(c.wsi)) {
         lws_close_reason(c.wsi, static_cast<lws_close_status>(c.close_code),
                          reinterpret_cast<unsigned char*>(c.close_reason.data()), c.close_reason.size());
         return -1;
     }
-    if (c.queue.empty()) return 0;
-    Outgoing& o = c.queue.front();
-    const std::size_t size = o.bytes.size() - LWS_PRE;
-    const int written = lws_write(c.wsi, o.bytes.data() + LWS_PRE, size, o.binary ? LWS_WRITE_BINARY : LWS_WRITE_TEXT);
-    if (written < static_cast<int>(size)) return -1;
-    bytes_sent_ += size;
-    frames_sent_ += o.frame;
-    c.traffic.bytes_sent += size;
-    c.traffic.frames_sent += o.frame;
-    c.queue.pop_front();
     if (!c.queue.empty() || c.close_code) lws_callback_on_writable(c.wsi);
     return 0;
 }

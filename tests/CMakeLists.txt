@@ -105,6 +105,17 @@ if(XVFB_RUN)
   cli_test(render.glfw-xvfb ok "wrote .*glfw.png"
            ${XVFB_RUN} -a -s "-screen 0 640x480x24" ${LC} render --gl glfw --size 64x48 --out ${CLI_OUT}/glfw.png)
 endif()
+# Under the sanitizers, the X11/GLX libraries behind GLFW leak a little at
+# exit with stacks LeakSanitizer cannot unwind (no frame pointers there), so
+# nothing can be suppressed by name: the window tests check memory errors
+# only (docs/reliability.md).
+set(LC_WINDOW_TEST_ENV "EGL_PLATFORM=surfaceless")
+if(LC_SANITIZE)
+  set(LC_WINDOW_TEST_ENV "EGL_PLATFORM=surfaceless;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+if(XVFB_RUN)
+  set_tests_properties(cli.render.glfw-xvfb PROPERTIES ENVIRONMENT "${LC_WINDOW_TEST_ENV}")
+endif()
 
 # lightcast-studio (apps/studio, docs/studio.md): help, a clear error for a bad
 # scene, the headless export, and the window itself under Xvfb: a few frames,
@@ -126,6 +137,7 @@ if(TARGET lightcast-studio)
     cli_test(studio.xvfb ok "panels drawn: Scene, Session, Lightmap, Markmap, TSG, Voxels, Timing, View.*check passed"
              ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${STUDIO} --lightmap 64 --voxels 32 --size 1280x720
              --frames 10 --screenshot ${CLI_OUT}/studio.png --check)
+    set_tests_properties(cli.studio.xvfb PROPERTIES ENVIRONMENT "${LC_WINDOW_TEST_ENV}")
   endif()
 endif()
 

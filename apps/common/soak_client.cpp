@@ -12,6 +12,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace lc {
@@ -111,6 +112,7 @@ void SoakClient::read_available(std::size_t budget) {
         const ssize_t n = ::recv(fd_, buf, std::min(sizeof(buf), budget), MSG_DONTWAIT);
         if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
         if (n <= 0) {   // the server closed the TCP connection
+            end_ = n == 0 ? "EOF" : std::strerror(errno);
             closed_by_server_ = true;
             close_socket();
             return;

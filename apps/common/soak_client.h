@@ -51,6 +51,8 @@ public:
     int close_code() const { return close_code_; }            // received from the server, 0 if none
     bool closed_by_server() const { return closed_by_server_; }
     bool left() const { return left_; }
+    // How the connection ended when no close frame came: "EOF", the recv error, or "" (it left).
+    const std::string& end() const { return end_; }
     double max_change_gap_s() const { return max_change_gap_s_; }   // a change (lights list) to the next frame
     int changes() const { return changes_; }
     int late_changes() const { return late_changes_; }        // gaps over 2 s
@@ -87,6 +89,7 @@ private:
     int partial_opcode_ = 0;
     std::uint64_t client_id_ = 0, frames_ = 0;
     int close_code_ = 0;
+    std::string end_;
     int lights_messages_ = 0;
     float base_intensity_ = 1.0f;
     double change_time_ = -1.0, max_change_gap_s_ = 0.0, first_frame_s_ = -1.0;

@@ -258,7 +258,8 @@ int run_bench_soak(int argc, char** argv) {
                 ++k.wrong_close;
                 if (wrong_close_details.size() < 20)
                     wrong_close_details.push_back(cat(to_string(c.behaviour()), " client ", c.client_id(), ": close ",
-                                                      c.close_code(), ", expected ", expected));
+                                                      c.close_code(), ", expected ", expected,
+                                                      c.end().empty() ? " (still open when it left)" : " (" + c.end() + ")"));
             }
         } else if (c.closed_by_server() && !c.left()) {
             ++k.wrong_close;   // the server closed a client that did nothing wrong
