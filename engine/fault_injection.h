@@ -4,6 +4,7 @@
 // "name" on every check. Names in use:
 //   encoder          LightmapEncoder::encode fails as if x264 had
 //   gl-context-lost  the server's per-frame reset check reports a lost context
+//   gl-out-of-memory the server's per-frame error check reports GL_OUT_OF_MEMORY
 // Unarmed, a check is one hash lookup.
 #pragma once
 

@@ -275,9 +275,16 @@ private:
         if (node.camera >= 0) read_camera(scene, node, index, world);
         auto ext = node.extensions.find("KHR_lights_punctual");
         if (ext != node.extensions.end() && ext->second.Has("light")) {
-            const int li = ext->second.Get("light").GetNumberAsInt();
-            if (li < 0 || li >= static_cast<int>(lights_.size()))
-                fail(cat("node ", index, ": KHR_lights_punctual light ", li, " does not exist"));
+            // Not GetNumberAsInt: it casts any double to int, undefined beyond
+            // int's range (found by tests/fuzz/fuzz_gltf).
+            const tg::Value& light = ext->second.Get("light");
+            const double wanted = light.IsNumber() ? light.GetNumberAsDouble() : -1.0;
+            const int li = wanted >= 0.0 && wanted < static_cast<double>(lights_.size()) && wanted == std::floor(wanted)
+                               ? static_cast<int>(wanted)
+                               : -1;
+            if (li < 0)
+                fail(cat("node ", index, ": KHR_lights_punctual light ",
+                         light.IsNumber() ? cat(wanted) : std::string("(not a number)"), " does not exist"));
             Light l = lights_[li];
             l.position = glm::vec3(world * glm::dvec4(0, 0, 0, 1));
             l.direction = glm::normalize(glm::vec3(world * glm::dvec4(0, 0, -1, 0)));

@@ -526,12 +526,14 @@ TEST_CASE("the shared encoder recovers from one failure with a key frame; failin
     CHECK(close_code_of(c, f) == 1011);
 }
 
-TEST_CASE("a lost GPU context closes every client with 1011 and stops the server", "[server][faults]") {
+TEST_CASE("a lost GPU context or GL_OUT_OF_MEMORY closes every client with 1011 and stops the server", "[server][faults]") {
+    const std::string which = GENERATE(std::string("gl-context-lost"), std::string("gl-out-of-memory"));
+    INFO(which);
     ServerFixture f;
     WsTestClient c(f.server->port(), f.pump());
     expect_hello(c, f);
     REQUIRE(next_frame(c, f));
-    ScopedFaults fault("gl-context-lost");
+    ScopedFaults fault(which);
     CHECK_THROWS_AS([&] { for (int i = 0; i < 100; ++i) f.server->step(2); }(), ServerFault);
     std::optional<WsMessage> m;
     while ((m = c.receive([] {}, 2000)) && m->opcode != 8) {}

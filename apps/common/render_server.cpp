@@ -286,7 +286,17 @@ void RenderServer::check_gpu() {
     // With EGL's lose-context-on-reset strategy a GPU reset shows here; the
     // context's objects are gone, so the server cannot carry on.
     const GLenum reset = fault_due("gl-context-lost") ? GL_UNKNOWN_CONTEXT_RESET : glGetGraphicsResetStatus();
-    if (reset == GL_NO_ERROR) return;
+    if (reset == GL_NO_ERROR) {
+        // A GL error inside a frame: out of memory cannot be served through;
+        // anything else is a bug to report once (the lightmap of the last good
+        // frames is still what clients have).
+        for (GLenum error; (error = fault_due("gl-out-of-memory") ? GL_OUT_OF_MEMORY : glGetError()) != GL_NO_ERROR;) {
+            if (error == GL_OUT_OF_MEMORY) fail("the GPU ran out of memory (GL_OUT_OF_MEMORY); restart the server with a smaller --lightmap or --voxels");
+            if (reported_gl_errors_.insert(error).second)
+                log_error("GL error 0x", std::hex, error, std::dec, " in a server frame (reported once per code; serving goes on)");
+        }
+        return;
+    }
     const char* what = reset == GL_GUILTY_CONTEXT_RESET     ? "caused by this server"
                        : reset == GL_INNOCENT_CONTEXT_RESET ? "caused by another process"
                                                             : "cause unknown";
@@ -334,6 +344,7 @@ void RenderServer::send_per_client_frames(bool changed) {
     StageTimer timer;
     std::optional<FloatImage> shared;
     for (auto& [id, c] : clients_) {
+        if (!c.encoder) continue;   // its encoder failed: it is being closed
         const bool need_key = net_->client_needs_key(id);
         if (!changed && !need_key) continue;
         // Its own view's specular part over the texels this frame marked, when
@@ -349,7 +360,6 @@ void RenderServer::send_per_client_frames(bool changed) {
         if (!shared) shared = baker_->read_lightmap();
         bool is_key = false;
         std::vector<std::uint8_t> au;
-        if (!c.encoder) continue;   // its encoder failed: it is being closed
         try {
             StageScope scope(&timer, "encode");
             au = c.encoder->encode(with_alpha_of(*shared, baker_->read_texture(c.specular.id())), need_key, &is_key);

@@ -29,6 +29,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 namespace lc {
@@ -154,6 +155,7 @@ private:
     FrameStats last_;
     std::deque<double> recent_frame_ms_;   // wall time of the last frames, for /status
     int encoder_failures_ = 0;             // shared encoder, in a row
+    std::set<GLenum> reported_gl_errors_;
     struct WatchedFile {
         std::filesystem::path path;
         std::uintmax_t size = 0;

@@ -9,7 +9,9 @@
 #include "gi/vrlm_marker.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <set>
 #include <stdexcept>
@@ -23,6 +25,21 @@ glm::vec3 vec3_field(const nlohmann::json& j, const char* key, const std::string
     glm::vec3 out(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
     if (!std::isfinite(out.x + out.y + out.z)) throw std::runtime_error(where + "." + key + " is not finite");
     return out;
+}
+
+// A JSON number as an int, checked first: converting a double out of int's
+// range is undefined behaviour (found by tests/fuzz/fuzz_session with
+// "frames": 1e20).
+int int_field(const nlohmann::json& j, const std::string& where) {
+    if (!j.is_number()) throw std::runtime_error(where + " must be an integer");
+    if (j.is_number_integer()) {
+        const auto v = j.get<std::int64_t>();
+        if (v < INT32_MIN || v > INT32_MAX) throw std::runtime_error(where + " is out of range");
+        return static_cast<int>(v);
+    }
+    const double v = j.get<double>();
+    if (!(v >= INT32_MIN && v <= INT32_MAX) || v != std::floor(v)) throw std::runtime_error(where + " must be an integer");
+    return static_cast<int>(v);
 }
 
 bool same_pose(const CameraPose& a, const CameraPose& b) {
@@ -89,7 +106,7 @@ SessionScript parse_session_script(const nlohmann::json& doc) {
     SessionScript s;
     try {
         s.fps = doc.value("fps", 30.0);
-        s.frames = doc.value("frames", 0);
+        s.frames = doc.contains("frames") ? int_field(doc["frames"], "frames") : 0;
         s.aspect = doc.value("aspect", 16.0f / 9.0f);
         const float default_fov = doc.value("fov", 50.0f);
         if (!(s.fps > 0.0 && s.fps <= 1000.0)) throw std::runtime_error("fps must be in (0, 1000]");
@@ -137,10 +154,10 @@ SessionScript parse_session_script(const nlohmann::json& doc) {
                     ev.added = parse_light_spec(e["add"].get<std::string>());
                 } else if (e.contains("remove")) {
                     ev.kind = LightEvent::Kind::Remove;
-                    ev.light = e["remove"].get<int>();
+                    ev.light = int_field(e["remove"], where + ".remove");
                 } else {
                     ev.kind = LightEvent::Kind::Change;
-                    ev.light = e.at("light").get<int>();
+                    ev.light = int_field(e.at("light"), where + ".light");
                     if (e.contains("position")) ev.position = vec3_field(e, "position", where);
                     if (e.contains("direction")) ev.direction = vec3_field(e, "direction", where);
                     if (e.contains("color")) ev.color = vec3_field(e, "color", where);
@@ -149,7 +166,11 @@ SessionScript parse_session_script(const nlohmann::json& doc) {
                 s.events.push_back(ev);
             }
         std::stable_sort(s.events.begin(), s.events.end(), [](const LightEvent& a, const LightEvent& b) { return a.time < b.time; });
-        if (doc.contains("dump")) s.dump_frames = doc["dump"].get<std::vector<int>>();
+        if (doc.contains("dump")) {
+            if (!doc["dump"].is_array()) throw std::runtime_error("dump must be a list of frame numbers");
+            for (std::size_t i = 0; i < doc["dump"].size(); ++i)
+                s.dump_frames.push_back(int_field(doc["dump"][i], cat("dump[", i, "]")));
+        }
     } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(cat("session script: ", e.what()));
     } catch (const std::invalid_argument& e) {
