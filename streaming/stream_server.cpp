@@ -208,6 +208,7 @@ void StreamServer::close_client(int client, int code, std::string reason) {
 }
 
 void StreamServer::shutdown(int timeout_ms) {
+    shutting_down_ = true;   // a handshake that completes meanwhile gets 1001 at once
     for (auto& [id, c] : clients_) close_client(id, LWS_CLOSE_STATUS_GOINGAWAY, "server shutting down");
     for (int waited = 0; !clients_.empty() && waited < timeout_ms; waited += 10) service(10);
 }
@@ -249,6 +250,12 @@ int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::s
         case LWS_CALLBACK_ESTABLISHED: {
             char peer[64] = {};
             lws_get_peer_simple(wsi, peer, sizeof(peer));
+            if (shutting_down_) {
+                const char why[] = "server shutting down";
+                lws_close_reason(wsi, LWS_CLOSE_STATUS_GOINGAWAY, (unsigned char*)why, sizeof(why) - 1);
+                session->client = 0;
+                return -1;
+            }
             if (static_cast<int>(clients_.size()) >= options_.max_clients) {
                 log_warn("refusing a WebSocket client from ", peer, ": ", clients_.size(), " clients already (close 1013)");
                 const char why[] = "too many clients";

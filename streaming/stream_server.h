@@ -120,6 +120,7 @@ private:
     std::map<int, Client> clients_;
     std::string web_root_, scene_root_, shader_root_;
     std::uint64_t frames_sent_ = 0, bytes_sent_ = 0, frames_dropped_ = 0, refused_handshakes_ = 0;
+    bool shutting_down_ = false;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

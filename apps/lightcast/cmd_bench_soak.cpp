@@ -351,8 +351,10 @@ int run_bench_soak(int argc, char** argv) {
     int open_at_stop = 0, got_1001 = 0, sigterm_exit = -1;
     if (!crashed) {
         std::vector<SoakClient*> waiting;
+        // Only clients past hello have a WebSocket to close: one still in its
+        // handshake is just refused when the server exits.
         for (auto& c : live)
-            if (c->open() && reads_promptly(c->behaviour())) waiting.push_back(c.get());
+            if (c->open() && reads_promptly(c->behaviour()) && c->client_id()) waiting.push_back(c.get());
         open_at_stop = static_cast<int>(waiting.size());
         ::kill(server.pid(), SIGTERM);
         const double until = now_s() + 10.0;
