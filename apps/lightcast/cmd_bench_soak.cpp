@@ -194,6 +194,8 @@ int run_bench_soak(int argc, char** argv) {
                                             "--max-clients", std::to_string(clients + 8), "--max-message-bytes",
                                             std::to_string(soak_scene.max_message_bytes)};
     if (!args.has("--per-client-streams")) server_args.push_back("--shared-stream");
+    for (const std::string& light : args.all("--light")) server_args.insert(server_args.end(), {"--light", light});
+    if (args.has("--no-default-light")) server_args.push_back("--no-default-light");
     std::printf("soak: starting `%s` ...\n", [&] {
         std::string s;
         for (const auto& a : server_args) s += (s.empty() ? "" : " ") + a;

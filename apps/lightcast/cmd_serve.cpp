@@ -44,7 +44,7 @@ int run_serve(int argc, char** argv) {
         .option("--max-clients", "N", "more WebSocket clients are refused (close 1013)", "64")
         .option("--max-message-bytes", "B", "larger client messages close the socket (1009)", "65536")
         .option("--max-message-rate", "N", "per client: messages per second (more are dropped with rate_limited;\n"
-                "over --max-errors bad messages close with 1008); 0: no limit", "200")
+                "the 11th bad message closes with 1008); 0: no limit", "200")
         .option("--max-edit-rate", "N", "per client: light edits per second (likewise); 0: no limit", "10")
         .option("--allow-origin", "LIST", "comma-separated origins (https://app.example.com) whose pages may open\n"
                 "the WebSocket besides the server's own; others get 403 (default: any origin)")
