@@ -16,5 +16,7 @@ add_library(lc_gi STATIC
   reference_tracer.cpp
   lightmap_error.cpp
   reference_cache.cpp
+  bvh.cpp
+  gpu_path_tracer.cpp
 )
 target_link_libraries(lc_gi PUBLIC lc_engine PRIVATE embree)

@@ -573,7 +573,7 @@ private:
 // part matters for edge texels, whose point lies on the triangle's edge:
 // there, in a corner, the point is also on the neighbouring wall's plane and
 // half the rays would slip through it or hit its back.
-glm::vec3 sample_origin(const Scene& scene, const ReferenceTexel& t, float eps) {
+glm::vec3 sample_origin_impl(const Scene& scene, const ReferenceTexel& t, float eps) {
     const Mesh& mesh = scene.meshes[t.mesh];
     const std::uint32_t* ix = &mesh.indices[3 * std::size_t(t.triangle)];
     const glm::vec3 centroid = (mesh.positions[ix[0]] + mesh.positions[ix[1]] + mesh.positions[ix[2]]) / 3.0f;
@@ -586,7 +586,7 @@ glm::vec3 sample_origin(const Scene& scene, const ReferenceTexel& t, float eps) 
 
 // Ray origins move off the surface by a scene-relative epsilon: enough float
 // ulps at the scene's largest coordinates, far below any feature.
-float ray_epsilon(const Scene& scene) {
+float ray_epsilon_impl(const Scene& scene) {
     const Bounds b = scene.bounds();
     const float extent = std::max({glm::length(b.extent()), std::abs(b.min.x), std::abs(b.min.y), std::abs(b.min.z),
                                    std::abs(b.max.x), std::abs(b.max.y), std::abs(b.max.z)});
@@ -713,6 +713,11 @@ std::vector<std::uint8_t> classify_texels(const std::vector<TexelJob>& jobs, int
 
 }  // namespace
 
+float reference_ray_epsilon(const Scene& scene) { return ray_epsilon_impl(scene); }
+glm::vec3 reference_path_origin(const Scene& scene, const ReferenceTexel& texel, float epsilon) {
+    return sample_origin_impl(scene, texel, epsilon);
+}
+
 std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution) {
     if (resolution < 1 || resolution > 16384)
         throw std::runtime_error(cat("reference tracer: lightmap resolution ", resolution, " outside [1, 16384]"));
@@ -796,7 +801,7 @@ void check_options(const ReferenceOptions& o) {
 std::vector<TexelJob> texel_jobs(const Scene& scene, const std::vector<ReferenceTexel>& texels, float eps) {
     std::vector<TexelJob> jobs;
     jobs.reserve(texels.size());
-    for (const ReferenceTexel& t : texels) jobs.push_back({&t, sample_origin(scene, t, eps)});
+    for (const ReferenceTexel& t : texels) jobs.push_back({&t, sample_origin_impl(scene, t, eps)});
     return jobs;
 }
 
@@ -930,7 +935,7 @@ ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& opti
     st.emissive_triangles = emitters.size();
     std::vector<PunctualLight> lights;
     for (const Light& l : scene.lights) lights.push_back(prepare_light(l));
-    const float eps = ray_epsilon(scene);
+    const float eps = ray_epsilon_impl(scene);
     const std::vector<TexelJob> jobs = texel_jobs(scene, texels, eps);
     st.threads = thread_count(options.threads);
     const std::function<PathTracer()> make_tracer = [&] { return PathTracer(rays, emitters, lights, options, eps); };
@@ -952,7 +957,7 @@ std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int reso
     const EmitterSet emitters(scene, rays);
     const std::vector<PunctualLight> no_lights;
     const ReferenceOptions options;
-    const float eps = ray_epsilon(scene);
+    const float eps = ray_epsilon_impl(scene);
     return classify_texels(texel_jobs(scene, texels, eps), resolution, thread_count(0),
                            [&] { return PathTracer(rays, emitters, no_lights, options, eps); });
 }

@@ -102,6 +102,12 @@ struct ReferenceResult {
 // lacks uv1 or resolution is outside [1, 16384].
 std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution);
 
+// Where a texel's paths start (its point moved off the surface and, for edge
+// texels, towards its triangle's inside) and the scene-relative ray epsilon:
+// shared with the GPU path tracer so both trace from the same points.
+float reference_ray_epsilon(const Scene& scene);
+glm::vec3 reference_path_origin(const Scene& scene, const ReferenceTexel& texel, float epsilon);
+
 // Traces the reference lightmap. The scene must be atlased (Mesh::uv1);
 // throws std::runtime_error on bad options, a scene without uv1, or an
 // Embree error.

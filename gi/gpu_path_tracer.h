@@ -1,0 +1,85 @@
+// The GPU texture-space path tracer (GL 4.5 compute): the scene's triangles
+// in a SAH BVH (gi/bvh.h) in storage buffers, base colour textures in one
+// sRGB texture array, emissive triangles as lights, and per lightmap texel
+// running sums of its path samples. The texels and their path origins are
+// the reference tracer's (gi/reference_tracer.h: the TSG's rules on the CPU),
+// and the estimator is the same (shaders/path_trace_texels.comp), so the
+// Embree tracer is the independent check of this one.
+#pragma once
+
+#include "engine/gl_objects.h"
+#include "engine/light_set.h"
+#include "engine/scene.h"
+#include "engine/shader.h"
+#include "engine/stage_timer.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace lc {
+
+struct PathTracerOptions {
+    int max_bounces = 16;      // surface hits per path after the texel (the reference's default)
+    int roulette_from = 3;     // Russian roulette after this many bounces
+    int texture_size = 512;    // base colour layers are resampled to this size (at most)
+    std::uint32_t seed = 1;
+};
+
+// One texel's samples: the running sums the GPU keeps.
+struct TexelEstimate {
+    glm::vec3 sum{0.0f};
+    float paths = 0.0f;        // finite paths
+    float sum_y = 0.0f, sum_y2 = 0.0f;   // luminance and its square
+    float back = 0.0f;         // first hits on back faces
+    float dropped = 0.0f;      // non-finite paths
+    glm::vec3 mean() const { return paths > 0.0f ? sum / paths : glm::vec3(0.0f); }
+    float luminance() const { return paths > 0.0f ? sum_y / paths : 0.0f; }
+    // Standard error of the mean luminance (0 below two paths).
+    float std_error() const;
+    // Most first hits on back faces: inside or behind geometry (the reference's rule).
+    bool buried() const { return 2.0f * back > paths + dropped; }
+};
+
+class GpuPathTracer {
+public:
+    // `scene` must be atlased for `resolution`; throws std::runtime_error
+    // otherwise (reference_texels' errors).
+    GpuPathTracer(const Scene& scene, int resolution, const PathTracerOptions& options = {});
+
+    int resolution() const { return resolution_; }
+    std::size_t texel_count() const { return texels_.size(); }
+    // Lightmap texel (x, y) of texel index i.
+    glm::ivec2 texel(std::size_t i) const { return texels_[i]; }
+    std::size_t triangles() const { return triangles_; }
+    int bvh_depth() const { return bvh_depth_; }
+
+    // Clears every texel's sums (a light change).
+    void reset();
+    // `paths` more paths for work[offset, offset + count) (texel indices in
+    // the storage buffer `work`), lit by `lights` (its block is bound).
+    void trace(const LightSet& lights, GLuint work, std::uint32_t offset, std::uint32_t count, int paths,
+               StageTimer* timer = nullptr);
+    // `paths` more paths for every texel (a work list of all of them).
+    void trace_all(const LightSet& lights, int paths, StageTimer* timer = nullptr);
+
+    std::vector<TexelEstimate> read_estimates() const;   // one per texel index (reads back)
+    GLuint sums() const { return sum_.id(); }            // vec4 per texel: RGB sum, paths
+    GLuint moments() const { return moments_.id(); }     // vec4: sum Y, sum Y^2, back, dropped
+    GLuint texel_map() const { return texel_map_.id(); } // R32I lightmap-sized: texel index, -1 = none
+    std::uint64_t rays_traced_estimate() const { return paths_traced_; }   // paths dispatched so far
+
+private:
+    int resolution_;
+    PathTracerOptions options_;
+    Program program_;
+    Buffer nodes_, tri_geom_, tri_shade_, materials_, emitters_, texel_data_, sum_, moments_, all_work_;
+    Texture layers_, texel_map_;
+    std::vector<glm::ivec2> texels_;
+    std::size_t triangles_ = 0;
+    int bvh_depth_ = 0;
+    float epsilon_ = 0.0f;
+    std::uint64_t paths_traced_ = 0;
+    std::uint32_t dispatches_ = 0;
+};
+
+}  // namespace lc

@@ -1,0 +1,134 @@
+// The GPU texture-space path tracer (gi/gpu_path_tracer) against closed forms
+// and against the independent Embree reference on the same texels.
+#include "engine/atlas.h"
+#include "engine/gpu_scene.h"
+#include "engine/light_set.h"
+#include "engine/mesh_builder.h"
+#include "engine/scene_loader.h"
+#include "gi/gpu_path_tracer.h"
+#include "gi/reference_tracer.h"
+#include "tests/gl_fixture.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <iostream>
+
+using namespace lc;
+
+namespace {
+
+Scene atlased(Scene s, int resolution) {
+    AtlasOptions o;
+    o.resolution = resolution;
+    atlas_scene(s, o);
+    return s;
+}
+
+double luminance(glm::dvec3 c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+// Every wall emits Le and reflects rho: every texel's irradiance / pi is Le / (1 - rho).
+Scene furnace_box(float rho, glm::vec3 le) {
+    Scene scene;
+    Material m;
+    m.base_color = glm::vec4(glm::vec3(rho), 1.0f);
+    m.emissive = le;
+    scene.materials = {m};
+    Mesh box = MeshBuilder("room", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
+    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
+    for (glm::vec3& n : box.normals) n = -n;   // seen from inside
+    scene.meshes.push_back(box);
+    return atlased(scene, 32);
+}
+
+struct Agreement {
+    double gpu_mean = 0.0, ref_mean = 0.0, se_mean = 0.0;   // mean luminance over common texels, SE of their difference
+    double within3 = 0.0;                                   // fraction of texels within 3 combined SE
+    std::size_t texels = 0;
+};
+
+Agreement compare(const GpuPathTracer& gpu, const ReferenceResult& ref) {
+    Agreement a;
+    double se2 = 0.0;
+    std::size_t within = 0;
+    const std::vector<TexelEstimate> est = gpu.read_estimates();
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const glm::ivec2 t = gpu.texel(i);
+        if (!ref.valid[std::size_t(t.y) * ref.lightmap.width + t.x] || est[i].buried()) continue;
+        const float* p = ref.lightmap.at(t.x, t.y);
+        const double yr = luminance(glm::dvec3(p[0], p[1], p[2])), yg = est[i].luminance();
+        const double s2 = double(p[3]) * p[3] + double(est[i].std_error()) * est[i].std_error();
+        a.gpu_mean += yg;
+        a.ref_mean += yr;
+        se2 += s2;
+        within += std::abs(yg - yr) <= 3.0 * std::sqrt(s2);
+        ++a.texels;
+    }
+    if (!a.texels) return a;
+    const double n = double(a.texels);
+    a.gpu_mean /= n;
+    a.ref_mean /= n;
+    a.se_mean = std::sqrt(se2) / n;
+    a.within3 = within / n;
+    return a;
+}
+
+}  // namespace
+
+TEST_CASE("gpu path tracer: furnace box gives Le / (1 - albedo)", "[pathtracer]") {
+    test::gl_context();
+    const float rho = 0.5f;
+    const glm::vec3 le(0.2f, 0.3f, 0.4f);
+    const Scene scene = furnace_box(rho, le);
+    LightSet lights(64);
+    PathTracerOptions o;
+    o.max_bounces = 200;
+    GpuPathTracer tracer(scene, 32, o);
+    REQUIRE(tracer.texel_count() > 200);
+    tracer.trace_all(lights, 128);
+    const glm::dvec3 expected = glm::dvec3(le) / (1.0 - rho);
+    const double expected_y = luminance(expected);
+    glm::dvec3 sum(0.0);
+    double se2 = 0.0;
+    std::size_t within3 = 0, buried = 0;
+    const std::vector<TexelEstimate> est = tracer.read_estimates();
+    for (const TexelEstimate& e : est) {
+        CHECK(e.paths == 128.0f);
+        buried += e.buried();
+        sum += glm::dvec3(e.mean());
+        se2 += double(e.std_error()) * e.std_error();
+        within3 += std::abs(e.luminance() - expected_y) <= 3.0 * e.std_error();
+    }
+    const double n = double(est.size());
+    const glm::dvec3 mean = sum / n;
+    const double se_mean = std::sqrt(se2) / n;
+    std::cout << "gpu furnace: expected " << expected_y << ", mean " << luminance(mean) << " (SE of the mean " << se_mean
+              << "), texels within 3 SE " << within3 / n << "\n";
+    CHECK(buried == 0);
+    CHECK(se_mean > 0.0);
+    CHECK(std::abs(luminance(mean) - expected_y) < 4.0 * se_mean);
+    for (int c = 0; c < 3; ++c) CHECK(mean[c] == Approx(expected[c]).epsilon(0.02));
+    CHECK(within3 / n > 0.95);
+}
+
+TEST_CASE("gpu path tracer: agrees with the Embree reference on the Cornell box, texel by texel", "[pathtracer]") {
+    test::gl_context();
+    Scene scene = atlased(make_builtin_scene("cornell"), 32);
+    LightSet lights(256);
+    GpuScene gpu_scene(scene);
+    lights.update(gpu_scene, scene.lights);
+    const int kPaths = 256;
+    GpuPathTracer tracer(scene, 32);
+    tracer.trace_all(lights, kPaths);
+    ReferenceOptions ro;
+    ro.lightmap = 32;
+    ro.spp = kPaths;
+    ro.seed = 3;
+    const ReferenceResult ref = trace_reference(scene, ro);
+    const Agreement a = compare(tracer, ref);
+    std::cout << "gpu vs embree, cornell 32^2 at 256 paths: mean " << a.gpu_mean << " vs " << a.ref_mean << " (SE of the difference "
+              << a.se_mean << "), texels within 3 combined SE " << a.within3 << " of " << a.texels << "\n";
+    REQUIRE(a.texels > 300);
+    CHECK(std::abs(a.gpu_mean - a.ref_mean) < 4.0 * a.se_mean);
+    CHECK(a.within3 > 0.95);
+}
