@@ -18,5 +18,6 @@ add_library(lc_gi STATIC
   reference_cache.cpp
   bvh.cpp
   gpu_path_tracer.cpp
+  lightmap_refiner.cpp
 )
 target_link_libraries(lc_gi PUBLIC lc_engine PRIVATE embree)

@@ -211,7 +211,7 @@ GpuPathTracer::GpuPathTracer(const Scene& scene, int resolution, const PathTrace
         map[std::size_t(t.y) * resolution + t.x] = GLint(texels_.size());
         all.push_back(GLuint(texels_.size()));
         texels_.emplace_back(t.x, t.y);
-        texel_data.emplace_back(origin, 0.0f);
+        texel_data.emplace_back(origin, glm::uintBitsToFloat(std::uint32_t(t.x) | (std::uint32_t(t.y) << 16)));
         texel_data.emplace_back(t.normal, 0.0f);
     }
     upload(texel_data_, texel_data);

@@ -66,6 +66,7 @@ public:
     GLuint sums() const { return sum_.id(); }            // vec4 per texel: RGB sum, paths
     GLuint moments() const { return moments_.id(); }     // vec4: sum Y, sum Y^2, back, dropped
     GLuint texel_map() const { return texel_map_.id(); } // R32I lightmap-sized: texel index, -1 = none
+    GLuint texel_data() const { return texel_data_.id(); }   // 2 vec4 per texel: origin + packed (x, y), normal
     std::uint64_t rays_traced_estimate() const { return paths_traced_; }   // paths dispatched so far
 
 private:

@@ -82,6 +82,7 @@ public:
     const Voxelizer& voxelizer() const { return voxelizer_; }   // albedo/opacity volume (the studio's voxel view)
     const ConeOptions& cones() const { return options_.cones; }
     const TexelGBuffer& tsg() const { return tsg_; }
+    GLuint buried() const { return tracer_.buried(); }   // R8: texels dilation replaces
     const VrlmMarker& marker() const { return marker_; }
     std::size_t count_stale() const;                       // reads back (tests, reports)
 

@@ -132,3 +132,4 @@ TEST_CASE("gpu path tracer: agrees with the Embree reference on the Cornell box,
     CHECK(std::abs(a.gpu_mean - a.ref_mean) < 4.0 * a.se_mean);
     CHECK(a.within3 > 0.95);
 }
+

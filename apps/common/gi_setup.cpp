@@ -40,6 +40,27 @@ BakeOptions bake_options_from_args(const ArgParser& args) {
     return o;
 }
 
+void add_refine_options(ArgParser& args) {
+    args.option("--refine-target-se", "X",
+                "refinement: a texel stops when the standard error of its path-traced luminance is at most\n"
+                "X x max(its luminance, 1 % of the mean)", "0.03")
+        .option("--refine-min-paths", "N", "refinement: paths a texel takes before it may stop", "16")
+        .option("--refine-blend", "on|off",
+                "refinement: publish the inverse-variance blend of the cone-traced and path-traced values\n"
+                "(off: the path-traced mean alone, noisy at first; for comparisons)", "on");
+}
+
+RefineOptions refine_options_from_args(const ArgParser& args) {
+    RefineOptions o;
+    o.target_rel_se = parse_float("--refine-target-se", args.require("--refine-target-se"));
+    if (!(o.target_rel_se > 0.0 && o.target_rel_se < 10.0)) throw UsageError("--refine-target-se must be in (0, 10)");
+    o.min_paths = parse_int("--refine-min-paths", args.require("--refine-min-paths"), 2, 1 << 16);
+    const std::string blend = args.require("--refine-blend");
+    if (blend != "on" && blend != "off") throw UsageError("--refine-blend must be on or off");
+    o.blend = blend == "on";
+    return o;
+}
+
 AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution) {
     AtlasOptions options;
     options.resolution = lightmap_resolution;

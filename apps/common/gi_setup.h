@@ -5,6 +5,7 @@
 #include "apps/common/cli_args.h"
 #include "engine/atlas.h"
 #include "gi/lightmap_baker.h"
+#include "gi/lightmap_refiner.h"
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,11 @@ namespace lc {
 
 void add_gi_options(ArgParser& args);
 BakeOptions bake_options_from_args(const ArgParser& args);
+
+// Progressive path-traced refinement (--refine-target-se, --refine-min-paths);
+// the commands add their own on/off and budget flags.
+void add_refine_options(ArgParser& args);
+RefineOptions refine_options_from_args(const ArgParser& args);
 
 // Atlases the scene at the lightmap resolution (keeps a valid TEXCOORD_1).
 AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution);

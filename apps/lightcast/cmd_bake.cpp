@@ -11,6 +11,7 @@
 #include "gi/reference_cache.h"
 #include "gi/reference_tracer.h"
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 
@@ -126,7 +127,12 @@ int run_bake(int argc, char** argv) {
     add_gl_option(args);
     add_camera_options(args);
     add_gi_options(args);
-    args.option("--out", "LM.exr", "the lightmap (RGBA float EXR)")
+    add_refine_options(args);
+    args.option("--refine-seconds", "T",
+                "after the cone-traced bake, T seconds (wall clock) of GPU path tracing of every texel;\n"
+                "RGB becomes the inverse-variance blend of both, converging to the path-traced answer\n"
+                "(0 = none; texels stop at --refine-target-se). See docs/refinement.md", "0")
+        .option("--out", "LM.exr", "the lightmap (RGBA float EXR)")
         .option("--preview", "LM.png", "RGB and A side by side, display-encoded")
         .option("--exposure", "EV", "exposure of the preview in stops", "0")
         .option("--stats", "stats.json", "sizes, NaN count and per-stage CPU/GPU milliseconds")
@@ -168,7 +174,39 @@ int run_bake(int argc, char** argv) {
     LightmapBaker baker(gpu_scene, lights, bake);
     ProgressReporter progress("bake");
     const BakeStats stats = baker.bake([&](const std::string& stage, float done) { progress(stage, done); });
-    const FloatImage lightmap = baker.read_lightmap();
+    const double refine_seconds = parse_float("--refine-seconds", args.require("--refine-seconds"));
+    if (!(refine_seconds >= 0.0 && refine_seconds <= 1e6)) throw UsageError("--refine-seconds must be in [0, 1e6]");
+    FloatImage lightmap = baker.read_lightmap();
+    nlohmann::json refine_report;
+    if (refine_seconds > 0.0) {
+        RefineOptions ro = refine_options_from_args(args);
+        LightmapRefiner refiner(scene, bake.lightmap, ro);
+        const auto start = std::chrono::steady_clock::now();
+        const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+        RefineStats rs;
+        ProgressReporter refine_progress("refine");
+        refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {});   // measures the floor
+        while (seconds() < refine_seconds) {
+            rs = refiner.refine(lights, std::min(250.0, 1000.0 * (refine_seconds - seconds())));
+            if (rs.converged) break;
+            refine_progress("trace", float(seconds() / refine_seconds));
+        }
+        refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {});
+        lightmap = baker.read_texture(refiner.output());
+        const double texels = double(std::max<std::size_t>(refiner.tracer().texel_count(), 1));
+        refine_report = {{"seconds", seconds()},
+                         {"paths", refiner.paths_since_reset()},
+                         {"paths_per_texel", double(refiner.paths_since_reset()) / texels},
+                         {"converged", refiner.converged()},
+                         {"open_texels", rs.open},
+                         {"paths_per_second", double(refiner.paths_since_reset()) / std::max(seconds(), 1e-9)},
+                         {"vct_relative_error_measured", refiner.vct_rel_error()},
+                         {"vct_worth_paths", refiner.vct_paths()},
+                         {"target_rel_se", ro.target_rel_se}};
+        std::printf("refined for %.1f s: %.1f paths per texel (%.2f M paths/s), %s\n", seconds(),
+                    double(refiner.paths_since_reset()) / texels, double(refiner.paths_since_reset()) / seconds() * 1e-6,
+                    refiner.converged() ? "converged" : cat(rs.open, " texels still open").c_str());
+    }
     write_image(out, lightmap);
     if (auto preview = args.get("--preview")) write_image(*preview, preview_of(lightmap), exposure);
 
@@ -176,6 +214,7 @@ int run_bake(int argc, char** argv) {
     report["atlas"] = atlas_stats_json(atlas);
     report["scene"] = scene.source;
     report["gl"] = context->describe();
+    if (!refine_report.is_null()) report["refine"] = refine_report;
     write_report(args, report);
     std::printf("wrote %s (%dx%d, %zu valid texels, %d^3 voxels, %d bounce(s), %zu NaN texels, GPU %.0f ms)\n",
                 out.c_str(), stats.lightmap, stats.lightmap, stats.valid_texels, stats.voxel_resolution,

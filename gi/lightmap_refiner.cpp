@@ -1,0 +1,241 @@
+#include "gi/lightmap_refiner.h"
+
+#include "engine/log.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lc {
+namespace {
+
+double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const RefineOptions& options)
+    : resolution_(resolution),
+      options_(options),
+      tracer_(scene, resolution, options.tracer),
+      list_program_({{GL_COMPUTE_SHADER, "refine_list.comp"}}),
+      resolve_program_({{GL_COMPUTE_SHADER, "refine_resolve.comp"}}),
+      work_(Buffer::create()),
+      counts_(Buffer::create()),
+      changed_(Buffer::create()),
+      output_(Texture::create(GL_TEXTURE_2D)),
+      visible_(Texture::create(GL_TEXTURE_2D)),
+      dilation_(resolution),
+      vct_paths_(options.vct_paths) {
+    if (!(options.target_rel_se > 0.0) || options.min_paths < 2 || options.max_paths < options.min_paths ||
+        options.max_paths_per_frame < 1 || !(options.vct_paths >= 0.0))
+        throw std::runtime_error("refinement: target SE > 0, min paths >= 2, max paths >= min paths, "
+                                 "paths per frame >= 1 and VCT paths >= 0 are required");
+    const GLsizeiptr texels = std::max<GLsizeiptr>(GLsizeiptr(tracer_.texel_count()), 1);
+    glNamedBufferStorage(work_.id(), 3 * texels * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(counts_.id(), 4 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(changed_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glTextureStorage2D(output_.id(), 1, GL_RGBA16F, resolution, resolution);
+    glTextureParameteri(output_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(output_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearTexImage(output_.id(), 0, GL_RGBA, GL_FLOAT, zero);
+    glTextureStorage2D(visible_.id(), 1, GL_R8UI, resolution, resolution);
+    reset();
+}
+
+void LightmapRefiner::reset() {
+    tracer_.reset();
+    converged_ = false;
+    resolve_needed_ = true;
+    floor_ = 0.0;
+    vct_paths_ = options_.vct_paths;
+    vct_rel_error_ = 0.0;
+    paths_since_reset_ = 0;
+    cursor_ = {0, 0, 0};
+    next_estimate_ = std::chrono::steady_clock::now();
+}
+
+std::array<std::uint32_t, 4> LightmapRefiner::list_open(GLuint visible, bool visible_fresh, StageTimer* timer) {
+    StageScope stage(timer, "refine_list");
+    if (visible && visible_fresh) {
+        glCopyImageSubData(visible, GL_TEXTURE_2D, 0, 0, 0, 0, visible_.id(), GL_TEXTURE_2D, 0, 0, 0, 0, resolution_,
+                           resolution_, 1);
+        have_visible_ = true;
+    }
+    const GLuint zero[4] = {0, 0, 0, 0};
+    glNamedBufferSubData(counts_.id(), 0, sizeof(zero), zero);
+    list_program_.use();
+    glProgramUniform1ui(list_program_.id(), list_program_.location("u_texels"), GLuint(tracer_.texel_count()));
+    list_program_.set("u_min_paths", float(options_.min_paths));
+    list_program_.set("u_max_paths", float(options_.max_paths));
+    list_program_.set("u_target_rel_se", float(options_.target_rel_se));
+    list_program_.set("u_floor", float(floor_));
+    list_program_.set("u_has_visible", have_visible_ ? 1 : 0);
+    glBindImageTexture(0, visible_.id(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, tracer_.texel_data());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, work_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, counts_.id());
+    glDispatchCompute(GLuint((tracer_.texel_count() + 63) / 64), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::array<std::uint32_t, 4> counts{};
+    glGetNamedBufferSubData(counts_.id(), 0, sizeof(GLuint) * 4, counts.data());
+    return counts;
+}
+
+RefineStats LightmapRefiner::refine(const LightSet& lights, double budget_ms, GLuint visible, bool visible_fresh,
+                                    StageTimer* timer) {
+    RefineStats stats;
+    const auto start = std::chrono::steady_clock::now();
+    if (visible && visible_fresh && converged_) {
+        // Keep the visible set current for after the next reset.
+        glCopyImageSubData(visible, GL_TEXTURE_2D, 0, 0, 0, 0, visible_.id(), GL_TEXTURE_2D, 0, 0, 0, 0, resolution_,
+                           resolution_, 1);
+        have_visible_ = true;
+    }
+    if (converged_ || tracer_.texel_count() == 0 || !(budget_ms > 0.0)) {
+        stats.converged = converged_;
+        return stats;
+    }
+    const std::array<std::uint32_t, 4> counts = list_open(visible, visible_fresh, timer);
+    stats.visible_open = counts[0];
+    stats.open = std::size_t(counts[0]) + counts[1] + counts[2];
+    stats.closed = counts[3];
+    if (stats.open == 0) {
+        converged_ = stats.converged = true;
+        log_info("refinement: converged after ", paths_since_reset_, " paths (",
+                 double(paths_since_reset_) / double(tracer_.texel_count()), " per texel)");
+        stats.ms = elapsed_ms(start);
+        return stats;
+    }
+    // Paths this budget buys: measured cost per texel-path (a first small
+    // dispatch measures it).
+    const auto trace_start = std::chrono::steady_clock::now();
+    std::size_t budget_paths;
+    if (ms_per_path_ <= 0.0) budget_paths = std::min<std::size_t>(stats.open, 256);
+    else budget_paths = std::size_t(std::max(1.0, (budget_ms - elapsed_ms(start)) / ms_per_path_));
+    const std::uint32_t texels = std::uint32_t(tracer_.texel_count());
+    std::size_t traced = 0;
+    if (budget_paths >= stats.open) {
+        // Every open texel, several times if the budget allows.
+        const int rounds = int(std::clamp<std::size_t>(budget_paths / stats.open, 1, std::size_t(options_.max_paths_per_frame)));
+        for (int r = 0; r < rounds; ++r)
+            for (int seg = 0; seg < 3; ++seg) tracer_.trace(lights, work_.id(), seg * texels, counts[seg], 1, timer);
+        traced = stats.open * std::size_t(rounds);
+    } else {
+        // Visible first, then fresh, then the rest; a rotating window within the segment the budget ends in.
+        std::size_t left = budget_paths;
+        for (int seg = 0; seg < 3 && left > 0; ++seg) {
+            const std::uint32_t n = counts[seg];
+            if (n == 0) continue;
+            const std::uint32_t take = std::uint32_t(std::min<std::size_t>(left, n));
+            const std::uint32_t begin = cursor_[seg] % n;
+            const std::uint32_t first = std::min(take, n - begin);
+            tracer_.trace(lights, work_.id(), seg * texels + begin, first, 1, timer);
+            if (take > first) tracer_.trace(lights, work_.id(), seg * texels, take - first, 1, timer);
+            cursor_[seg] = (begin + take) % n;
+            left -= take;
+            traced += take;
+        }
+    }
+    glFinish();
+    const double ms = elapsed_ms(trace_start);
+    const double per_path = ms / double(std::max<std::size_t>(traced, 1));
+    ms_per_path_ = ms_per_path_ <= 0.0 ? per_path : 0.7 * ms_per_path_ + 0.3 * per_path;
+    stats.paths = traced;
+    paths_since_reset_ += traced;
+    resolve_needed_ = true;
+    stats.ms = elapsed_ms(start);
+    return stats;
+}
+
+void LightmapRefiner::measure_vct_error(GLuint vct) {
+    FloatImage img;
+    img.width = img.height = resolution_;
+    img.rgba.resize(std::size_t(resolution_) * resolution_ * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(vct, 0, GL_RGBA, GL_FLOAT, GLsizei(img.rgba.size() * sizeof(float)), img.rgba.data());
+    const std::vector<TexelEstimate> est = tracer_.read_estimates();
+    double sum_vct = 0.0, error2 = 0.0, variance = 0.0, mean_y = 0.0;
+    std::size_t measured = 0;
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const glm::ivec2 t = tracer_.texel(i);
+        sum_vct += luminance(img.at(t.x, t.y));
+    }
+    floor_ = est.empty() ? 0.0 : options_.floor_fraction * sum_vct / double(est.size());
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const TexelEstimate& e = est[i];
+        if (e.paths < float(options_.min_paths) || e.buried()) continue;
+        const glm::ivec2 t = tracer_.texel(i);
+        const double yv = luminance(img.at(t.x, t.y)), yp = e.luminance(), se = e.std_error();
+        // The VCT's squared error with the paths' noise taken out, and the per-path variance.
+        error2 += (yv - yp) * (yv - yp) - se * se;
+        variance += se * se * e.paths;
+        mean_y += yp;
+        ++measured;
+    }
+    // Enough texels for the figures to mean something; else keep the prior.
+    if (measured >= 64 && variance > 0.0) {
+        const double e2 = std::max(error2, 1e-6 * variance);
+        vct_paths_ = std::clamp(variance / e2, 0.25, 1e5);
+        vct_rel_error_ = mean_y > 0.0 ? std::sqrt(std::max(error2, 0.0) / double(measured)) / (mean_y / double(measured)) : 0.0;
+    }
+}
+
+std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint buried, const ChangeThreshold& change,
+                                     StageTimer* timer) {
+    if (std::chrono::steady_clock::now() >= next_estimate_ || floor_ <= 0.0) {
+        measure_vct_error(vct);
+        next_estimate_ = std::chrono::steady_clock::now() +
+                         std::chrono::milliseconds(static_cast<long long>(options_.estimate_interval_s * 1000.0));
+    }
+    StageScope stage(timer, "refine_resolve");
+    const GLuint zero = 0;
+    glNamedBufferSubData(changed_.id(), 0, sizeof(zero), &zero);
+    resolve_program_.use();
+    resolve_program_.set("u_resolution", resolution_);
+    resolve_program_.set("u_vct_paths", float(vct_paths_));
+    resolve_program_.set("u_blend", options_.blend ? 1 : 0);
+    resolve_program_.set("u_exposure", change.exposure);
+    resolve_program_.set("u_white", change.white);
+    resolve_program_.set("u_change_codes", change.codes);
+    tsg.bind();
+    glBindImageTexture(0, tracer_.texel_map(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32I);
+    glBindImageTexture(1, vct, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA16F);
+    glBindImageTexture(2, output_.id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, changed_.id());
+    const GLuint groups = GLuint((resolution_ + 7) / 8);
+    glDispatchCompute(groups, groups, 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    GLuint changed = 0;
+    glGetNamedBufferSubData(changed_.id(), 0, sizeof(changed), &changed);
+    resolve_needed_ = false;
+    if (changed) dilation_.run(tsg, buried, output_.id(), options_.dilate, timer);
+    return changed;
+}
+
+FloatImage LightmapRefiner::read_samples() const {
+    FloatImage img;
+    img.width = img.height = resolution_;
+    img.rgba.assign(std::size_t(resolution_) * resolution_ * 4, 0.0f);
+    for (std::size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = -1.0f;
+    const std::vector<TexelEstimate> est = tracer_.read_estimates();
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const glm::ivec2 t = tracer_.texel(i);
+        float* p = img.at(t.x, t.y);
+        p[0] = est[i].paths;
+        const float y = est[i].luminance();
+        p[1] = y > 0.0f ? est[i].std_error() / std::max<float>(y, float(floor_)) : 0.0f;
+        p[2] = est[i].buried() ? 1.0f : 0.0f;
+        p[3] = 1.0f;
+    }
+    return img;
+}
+
+}  // namespace lc

@@ -1,0 +1,104 @@
+// Progressive refinement: the cone-traced lightmap is the answer of the
+// frame after a change; this then spends a time budget per frame on GPU path
+// tracing (gi/gpu_path_tracer.h) of the texels that are not converged yet,
+// visible ones first (the last VRLM marking), then fresh ones, then the rest,
+// and publishes the combination of both estimates by inverse variance. Each
+// texel stops at its target standard error, so a converged lightmap costs
+// nothing per frame; a light change resets every estimate (the cone tracer's
+// new answer shows at once, the path tracer's takes over as it firms up).
+#pragma once
+
+#include "engine/gl_objects.h"
+#include "engine/image_io.h"
+#include "engine/light_set.h"
+#include "engine/scene.h"
+#include "engine/shader.h"
+#include "engine/stage_timer.h"
+#include "gi/dilation.h"
+#include "gi/gpu_path_tracer.h"
+#include "gi/texel_gbuffer.h"
+
+#include <array>
+#include <chrono>
+#include <memory>
+
+namespace lc {
+
+struct RefineOptions {
+    double target_rel_se = 0.03;   // a texel stops when SE <= this x max(its luminance, floor)
+    double floor_fraction = 0.01;  // the floor: this fraction of the lightmap's mean luminance
+    int min_paths = 16;            // paths before a texel may stop (its SE needs a few)
+    int max_paths = 1 << 16;       // paths per texel at most
+    int max_paths_per_frame = 16;  // per texel and frame, when the budget covers every open texel more than once
+    // The blend: the cone tracer's answer counts as this many paths
+    // (shaders/refine_resolve.comp) until it is measured, then its measured
+    // squared error over the per-path variance, every estimate_interval_s.
+    double vct_paths = 16.0;
+    double estimate_interval_s = 2.0;
+    bool blend = true;             // false: publish the path-traced mean alone (diagnostics)
+    int dilate = 4;                // dilation steps of the published lightmap
+    PathTracerOptions tracer;
+};
+
+// The stream's 8-bit code curve (streaming/lightmap_codec.h's ToneCurve):
+// a texel is republished only when a channel moves by `codes` codes.
+struct ChangeThreshold {
+    float exposure = 1.0f, white = 64.0f;
+    float codes = 0.0f;            // 0: every change is published
+};
+
+struct RefineStats {
+    std::size_t paths = 0;         // traced this call
+    std::size_t open = 0, visible_open = 0, closed = 0;
+    double ms = 0.0;               // wall time of the call
+    bool converged = false;        // nothing left to trace until the next reset
+};
+
+class LightmapRefiner {
+public:
+    // `scene` must be atlased for `resolution`; needs a current GL context.
+    LightmapRefiner(const Scene& scene, int resolution, const RefineOptions& options = {});
+
+    // Forget every estimate (the lights changed): the next resolve publishes the cone tracer's lightmap.
+    void reset();
+    // Traces for about `budget_ms` of wall time. `visible` (R8UI markmap, 0 = none) is copied as
+    // the visible set when `visible_fresh`; `lights` must be current.
+    RefineStats refine(const LightSet& lights, double budget_ms, GLuint visible = 0, bool visible_fresh = false,
+                       StageTimer* timer = nullptr);
+    // Publishes into output(): the blend of `vct` (RGBA16F lightmap, cone-traced) and the
+    // path-traced estimates, then dilation. Returns the texels written.
+    std::size_t resolve(const TexelGBuffer& tsg, GLuint vct, GLuint buried, const ChangeThreshold& change,
+                        StageTimer* timer = nullptr);
+
+    GLuint output() const { return output_.id(); }   // RGBA16F, lightmap-sized
+    const GpuPathTracer& tracer() const { return tracer_; }
+    const RefineOptions& options() const { return options_; }
+    bool converged() const { return converged_; }
+    double vct_paths() const { return vct_paths_; }   // the blend's current figure
+    double vct_rel_error() const { return vct_rel_error_; }   // measured RMS error of the VCT / mean (0: not yet)
+    double ms_per_path() const { return ms_per_path_; }        // measured cost (wall ms per texel-path)
+    std::uint64_t paths_since_reset() const { return paths_since_reset_; }
+    // Per lightmap texel (rows in UV order): paths so far, relative SE (luminance), -1 where no texel.
+    FloatImage read_samples() const;
+
+private:
+    void measure_vct_error(GLuint vct);
+    std::array<std::uint32_t, 4> list_open(GLuint visible, bool visible_fresh, StageTimer* timer);
+
+    int resolution_;
+    RefineOptions options_;
+    GpuPathTracer tracer_;
+    Program list_program_, resolve_program_;
+    Buffer work_, counts_, changed_;
+    Texture output_, visible_;
+    Dilation dilation_;
+    bool have_visible_ = false, converged_ = false, resolve_needed_ = true;
+    double floor_ = 0.0;
+    double vct_paths_, vct_rel_error_ = 0.0;
+    double ms_per_path_ = 0.0;
+    std::uint64_t paths_since_reset_ = 0;
+    std::array<std::uint32_t, 3> cursor_{0, 0, 0};
+    std::chrono::steady_clock::time_point next_estimate_{};
+};
+
+}  // namespace lc

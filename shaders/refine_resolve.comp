@@ -1,0 +1,61 @@
+// Progressive refinement, step 2 (gi/lightmap_refiner.h): the lightmap the
+// clients get. Per valid texel, the cone-traced RGB and the mean of its n
+// paths combined by inverse variance: the cone tracer's answer counts as
+// u_vct_paths paths (its measured squared error over the path tracer's
+// per-path variance), so the weight of the paths is n / (n + u_vct_paths).
+// The weight depends on n only, not on the texel's own samples: a weight
+// taken from each texel's sample variance favours texels whose samples
+// happened to be low, which biased the blend low (measured: mean 0.976).
+// A stays the cone tracer's.
+// A texel is written only when some channel moves by u_change_codes of the
+// stream's 8-bit codes (u_change_codes = 0: always), so convergence does not
+// turn into a trickle of frames; written texels are counted.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
+layout(std430, binding = 18) readonly buffer LcMoments { vec4 lc_moments[]; };
+layout(std430, binding = 19) buffer LcResolveCount { uint lc_changed; };
+
+layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
+layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
+layout(rgba16f, binding = 1) uniform readonly image2D u_vct;
+layout(rgba16f, binding = 2) uniform image2D u_out;
+
+uniform int u_resolution;
+uniform float u_vct_paths;
+uniform int u_blend;            // 0: the path-traced mean alone (diagnostics)
+uniform float u_exposure;       // the stream's tone curve (streaming/lightmap_codec.h)
+uniform float u_white;
+uniform float u_change_codes;
+
+vec4 lc_codes(vec4 v) {
+    vec4 x = clamp(v, vec4(0.0), vec4(u_white));
+    return 255.0 * log(vec4(1.0) + u_exposure * x) / log(1.0 + u_exposure * u_white);
+}
+
+void main() {
+    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(t, ivec2(u_resolution)))) return;
+    if (texelFetch(u_tsg_position, t, 0).w <= 0.0) return;   // padding: dilation fills it
+    vec4 vct = imageLoad(u_vct, t);
+    vec4 value = vct;
+    int i = imageLoad(u_texel_map, t).r;
+    if (i >= 0) {
+        vec4 sum = lc_sum[i];
+        vec4 mom = lc_moments[i];
+        float n = sum.w;
+        bool buried = 2.0 * mom.z > n + mom.w;
+        if (n > 0.0 && !buried) {
+            float weight = u_blend != 0 ? n / (n + u_vct_paths) : 1.0;
+            value.rgb = mix(vct.rgb, sum.rgb / n, weight);
+        }
+    }
+    if (any(isnan(value))) value = vct;
+    value = clamp(value, vec4(0.0), vec4(65000.0));
+    vec4 old = imageLoad(u_out, t);
+    vec4 moved = abs(lc_codes(value) - lc_codes(old));
+    if (u_change_codes > 0.0 && max(max(moved.r, moved.g), max(moved.b, moved.a)) < u_change_codes) return;
+    if (value == old) return;
+    imageStore(u_out, t, value);
+    atomicAdd(lc_changed, 1u);
+}
