@@ -49,13 +49,19 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
 void LightmapRefiner::reset() {
     tracer_.reset();
     converged_ = false;
-    resolve_needed_ = true;
     floor_ = 0.0;
     vct_paths_ = options_.vct_paths;
     vct_rel_error_ = 0.0;
     paths_since_reset_ = 0;
     cursor_ = {0, 0, 0};
     next_estimate_ = std::chrono::steady_clock::now();
+}
+
+void LightmapRefiner::set_state_uniforms(const Program& program) const {
+    program.set("u_min_paths", float(options_.min_paths));
+    program.set("u_max_paths", float(options_.max_paths));
+    program.set("u_target_rel_se", float(options_.target_rel_se));
+    program.set("u_floor", float(floor_));
 }
 
 std::array<std::uint32_t, 4> LightmapRefiner::list_open(GLuint visible, bool visible_fresh, StageTimer* timer) {
@@ -69,10 +75,7 @@ std::array<std::uint32_t, 4> LightmapRefiner::list_open(GLuint visible, bool vis
     glNamedBufferSubData(counts_.id(), 0, sizeof(zero), zero);
     list_program_.use();
     glProgramUniform1ui(list_program_.id(), list_program_.location("u_texels"), GLuint(tracer_.texel_count()));
-    list_program_.set("u_min_paths", float(options_.min_paths));
-    list_program_.set("u_max_paths", float(options_.max_paths));
-    list_program_.set("u_target_rel_se", float(options_.target_rel_se));
-    list_program_.set("u_floor", float(floor_));
+    set_state_uniforms(list_program_);
     list_program_.set("u_has_visible", have_visible_ ? 1 : 0);
     glBindImageTexture(0, visible_.id(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, tracer_.texel_data());
@@ -89,6 +92,14 @@ std::array<std::uint32_t, 4> LightmapRefiner::list_open(GLuint visible, bool vis
 
 RefineStats LightmapRefiner::refine(const LightSet& lights, double budget_ms, GLuint visible, bool visible_fresh,
                                     StageTimer* timer) {
+    // Paths this budget buys at the measured cost per texel-path (the first
+    // call measures it on a small dispatch).
+    const std::size_t paths = ms_per_path_ <= 0.0 ? 256 : std::size_t(std::max(0.0, budget_ms / ms_per_path_));
+    return refine_paths(lights, budget_ms > 0.0 ? std::max<std::size_t>(paths, 1) : 0, visible, visible_fresh, timer);
+}
+
+RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t budget_paths, GLuint visible,
+                                          bool visible_fresh, StageTimer* timer) {
     RefineStats stats;
     const auto start = std::chrono::steady_clock::now();
     if (visible && visible_fresh && converged_) {
@@ -97,7 +108,7 @@ RefineStats LightmapRefiner::refine(const LightSet& lights, double budget_ms, GL
                            resolution_, 1);
         have_visible_ = true;
     }
-    if (converged_ || tracer_.texel_count() == 0 || !(budget_ms > 0.0)) {
+    if (converged_ || tracer_.texel_count() == 0 || budget_paths == 0) {
         stats.converged = converged_;
         return stats;
     }
@@ -112,12 +123,7 @@ RefineStats LightmapRefiner::refine(const LightSet& lights, double budget_ms, GL
         stats.ms = elapsed_ms(start);
         return stats;
     }
-    // Paths this budget buys: measured cost per texel-path (a first small
-    // dispatch measures it).
     const auto trace_start = std::chrono::steady_clock::now();
-    std::size_t budget_paths;
-    if (ms_per_path_ <= 0.0) budget_paths = std::min<std::size_t>(stats.open, 256);
-    else budget_paths = std::size_t(std::max(1.0, (budget_ms - elapsed_ms(start)) / ms_per_path_));
     const std::uint32_t texels = std::uint32_t(tracer_.texel_count());
     std::size_t traced = 0;
     if (budget_paths >= stats.open) {
@@ -148,7 +154,6 @@ RefineStats LightmapRefiner::refine(const LightSet& lights, double budget_ms, GL
     ms_per_path_ = ms_per_path_ <= 0.0 ? per_path : 0.7 * ms_per_path_ + 0.3 * per_path;
     stats.paths = traced;
     paths_since_reset_ += traced;
-    resolve_needed_ = true;
     stats.ms = elapsed_ms(start);
     return stats;
 }
@@ -193,12 +198,15 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
         next_estimate_ = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long long>(options_.estimate_interval_s * 1000.0));
     }
+    GLuint changed = 0;
+    {
     StageScope stage(timer, "refine_resolve");
     const GLuint zero = 0;
     glNamedBufferSubData(changed_.id(), 0, sizeof(zero), &zero);
     resolve_program_.use();
     resolve_program_.set("u_resolution", resolution_);
     resolve_program_.set("u_vct_paths", float(vct_paths_));
+    set_state_uniforms(resolve_program_);
     resolve_program_.set("u_blend", options_.blend ? 1 : 0);
     resolve_program_.set("u_exposure", change.exposure);
     resolve_program_.set("u_white", change.white);
@@ -213,9 +221,8 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     const GLuint groups = GLuint((resolution_ + 7) / 8);
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    GLuint changed = 0;
     glGetNamedBufferSubData(changed_.id(), 0, sizeof(changed), &changed);
-    resolve_needed_ = false;
+    }
     if (changed) dilation_.run(tsg, buried, output_.id(), options_.dilate, timer);
     return changed;
 }

@@ -65,6 +65,10 @@ public:
     // the visible set when `visible_fresh`; `lights` must be current.
     RefineStats refine(const LightSet& lights, double budget_ms, GLuint visible = 0, bool visible_fresh = false,
                        StageTimer* timer = nullptr);
+    // The same for a count of texel-paths instead of a time (tests): at most one
+    // path per texel per dispatch, visible texels first.
+    RefineStats refine_paths(const LightSet& lights, std::size_t paths, GLuint visible = 0, bool visible_fresh = false,
+                             StageTimer* timer = nullptr);
     // Publishes into output(): the blend of `vct` (RGBA16F lightmap, cone-traced) and the
     // path-traced estimates, then dilation. Returns the texels written.
     std::size_t resolve(const TexelGBuffer& tsg, GLuint vct, GLuint buried, const ChangeThreshold& change,
@@ -83,6 +87,7 @@ public:
 
 private:
     void measure_vct_error(GLuint vct);
+    void set_state_uniforms(const Program& program) const;   // shaders/gi/refine_state.glsl
     std::array<std::uint32_t, 4> list_open(GLuint visible, bool visible_fresh, StageTimer* timer);
 
     int resolution_;
@@ -92,7 +97,7 @@ private:
     Buffer work_, counts_, changed_;
     Texture output_, visible_;
     Dilation dilation_;
-    bool have_visible_ = false, converged_ = false, resolve_needed_ = true;
+    bool have_visible_ = false, converged_ = false;
     double floor_ = 0.0;
     double vct_paths_, vct_rel_error_ = 0.0;
     double ms_per_path_ = 0.0;

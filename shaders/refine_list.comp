@@ -4,6 +4,8 @@
 // light change), then the rest. A texel closes when its standard error is
 // within the target (relative to its luminance or the floor), when it is
 // buried (most first hits on back faces), or at the path cap.
+#include "gi/refine_state.glsl"
+
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 15) readonly buffer LcTexels { vec4 lc_texels[]; };
@@ -14,10 +16,6 @@ layout(std430, binding = 19) buffer LcListCounts { uint lc_counts[4]; };   // se
 layout(r8ui, binding = 0) uniform readonly uimage2D u_visible;             // non-zero: seen by a client
 
 uniform uint u_texels;
-uniform float u_min_paths;
-uniform float u_max_paths;
-uniform float u_target_rel_se;
-uniform float u_floor;          // luminance floor of the relative error
 uniform int u_has_visible;
 
 void main() {
@@ -26,15 +24,7 @@ void main() {
     vec4 sum = lc_sum[i];
     vec4 mom = lc_moments[i];
     float n = sum.w;
-    bool open = true;
-    if (n >= u_min_paths) {
-        float mean = mom.x / n;
-        float var = max(0.0, (mom.y - n * mean * mean) / (n - 1.0));
-        float se = sqrt(var / n);
-        bool buried = 2.0 * mom.z > n + mom.w;
-        open = !buried && n < u_max_paths && se > u_target_rel_se * max(mean, u_floor);
-    }
-    if (!open) {
+    if (lc_refine_closed(sum, mom)) {
         atomicAdd(lc_counts[3], 1u);
         return;
     }

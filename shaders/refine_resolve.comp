@@ -6,10 +6,15 @@
 // The weight depends on n only, not on the texel's own samples: a weight
 // taken from each texel's sample variance favours texels whose samples
 // happened to be low, which biased the blend low (measured: mean 0.976).
-// A stays the cone tracer's.
+// A converged texel publishes its path-traced mean alone: the blend's share
+// of the cone tracer's (mostly systematic) error would stay in it otherwise
+// (measured: mean 0.979 of the reference at a 0.1 target); the step is at
+// most about one target standard error. A stays the cone tracer's.
 // A texel is written only when some channel moves by u_change_codes of the
 // stream's 8-bit codes (u_change_codes = 0: always), so convergence does not
 // turn into a trickle of frames; written texels are counted.
+#include "gi/refine_state.glsl"
+
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
@@ -44,14 +49,16 @@ void main() {
         vec4 sum = lc_sum[i];
         vec4 mom = lc_moments[i];
         float n = sum.w;
-        bool buried = 2.0 * mom.z > n + mom.w;
-        if (n > 0.0 && !buried) {
-            float weight = u_blend != 0 ? n / (n + u_vct_paths) : 1.0;
+        if (n > 0.0 && !lc_refine_buried(sum, mom)) {
+            bool closed = lc_refine_closed(sum, mom);
+            float weight = u_blend != 0 && !closed ? n / (n + u_vct_paths) : 1.0;
             value.rgb = mix(vct.rgb, sum.rgb / n, weight);
         }
     }
     if (any(isnan(value))) value = vct;
     value = clamp(value, vec4(0.0), vec4(65000.0));
+    // What the RGBA16F texel will hold, so an unchanged value compares equal.
+    value = vec4(unpackHalf2x16(packHalf2x16(value.rg)), unpackHalf2x16(packHalf2x16(value.ba)));
     vec4 old = imageLoad(u_out, t);
     vec4 moved = abs(lc_codes(value) - lc_codes(old));
     if (u_change_codes > 0.0 && max(max(moved.r, moved.g), max(moved.b, moved.a)) < u_change_codes) return;

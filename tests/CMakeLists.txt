@@ -10,6 +10,7 @@ add_executable(lc_tests
   test_area_lights.cpp
   test_reference.cpp
   test_path_tracer.cpp
+  test_refine.cpp
   test_reference_cache.cpp
   test_vrlm.cpp
   test_session.cpp

@@ -4,6 +4,9 @@
 
 namespace lc {
 
+// Whether serve and the studio refine unless told (docs/refinement.md says why).
+constexpr const char* kDefaultRefine = "off";
+
 void add_gi_options(ArgParser& args) {
     args.option("--lightmap", "N", "lightmap resolution in texels (N x N)", "1024")
         .option("--voxels", "V", "voxel grid resolution per edge (power of two, 8..512)", "128")
@@ -59,6 +62,26 @@ RefineOptions refine_options_from_args(const ArgParser& args) {
     if (blend != "on" && blend != "off") throw UsageError("--refine-blend must be on or off");
     o.blend = blend == "on";
     return o;
+}
+
+void add_server_refine_options(ArgParser& args) {
+    args.option("--refine", "on|off",
+                "progressive refinement: spare frame time goes to GPU path tracing of the lightmap (visible\n"
+                "texels first) until every texel reaches --refine-target-se; clients get the blend of the\n"
+                "cone-traced and path-traced light (see docs/refinement.md)", kDefaultRefine)
+        .option("--refine-ms", "MS", "refinement: path tracing per frame at most (and never past the frame period)", "20");
+    add_refine_options(args);
+}
+
+ServerRefine server_refine_from_args(const ArgParser& args) {
+    ServerRefine r;
+    const std::string on = args.require("--refine");
+    if (on != "on" && on != "off") throw UsageError("--refine must be on or off");
+    r.on = on == "on";
+    r.budget_ms = parse_float("--refine-ms", args.require("--refine-ms"));
+    if (!(r.budget_ms > 0.0 && r.budget_ms <= 10000.0)) throw UsageError("--refine-ms must be in (0, 10000]");
+    r.options = refine_options_from_args(args);
+    return r;
 }
 
 AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution) {

@@ -18,6 +18,14 @@ BakeOptions bake_options_from_args(const ArgParser& args);
 // the commands add their own on/off and budget flags.
 void add_refine_options(ArgParser& args);
 RefineOptions refine_options_from_args(const ArgParser& args);
+// The server loop's (serve, studio): --refine on|off, --refine-ms, plus the above.
+struct ServerRefine {
+    bool on = false;
+    double budget_ms = 0.0;
+    RefineOptions options;
+};
+void add_server_refine_options(ArgParser& args);
+ServerRefine server_refine_from_args(const ArgParser& args);
 
 // Atlases the scene at the lightmap resolution (keeps a valid TEXCOORD_1).
 AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution);

@@ -78,6 +78,10 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     last_ = baker_->run_frame(scheduler_.plan({true, false, false}), {});
     ++frames_computed_;
     if (options_.fit_curve) options_.curve = fit_tone_curve(baker_->read_lightmap());
+    if (options_.refine) {
+        refiner_ = std::make_unique<LightmapRefiner>(scene, options_.bake.lightmap, options_.refine_options);
+        refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), {});
+    }
     log_info("tone curve: ", options_.curve.json());
     // The codec string comes from the SPS x264 writes for these settings.
     auto encoder = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve);
@@ -131,7 +135,7 @@ std::string RenderServer::on_open(int client) {
         const int n = options_.bake.lightmap;
         c.specular = Texture::create(GL_TEXTURE_2D);
         glTextureStorage2D(c.specular.id(), 1, GL_RGBA16F, n, n);
-        glCopyImageSubData(baker_->lightmap(), GL_TEXTURE_2D, 0, 0, 0, 0, c.specular.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
+        glCopyImageSubData(published_lightmap(), GL_TEXTURE_2D, 0, 0, 0, 0, c.specular.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
                            n, n, 1);
         c.encoder = std::make_unique<LightmapEncoder>(n, options_.codec, options_.curve);
     }
@@ -260,14 +264,47 @@ void RenderServer::frame() {
     // Per-client streams trace A per client; the shared lightmap's A is then
     // only needed by a local viewer (the studio).
     const bool shared_specular = !options_.per_client_specular || !local_.empty();
+    const auto frame_start = std::chrono::steady_clock::now();
     last_ = baker_->run_frame(plan, cameras, shared_specular);
     ++frames_computed_;
     if (last_.strategy != Strategy::Idle)
         log_debug("server frame: ", to_string(last_.strategy), ", ", last_.marked, " texels marked");
+    bool refined = false;
+    double resolve_ms = 0.0;
+    if (refiner_) {
+        StageTimer timer;
+        if (plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full) refiner_->reset();
+        // Only the frame's spare time: what the period leaves after this
+        // frame's cone tracing and the publishing of a refined frame.
+        const double period_ms = 1000.0 / options_.fps;
+        const double used_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
+        const double budget = std::min(options_.refine_ms, period_ms - used_ms - publish_ms_);
+        last_refine_ = refiner_->refine(lights_, budget, baker_->marker().markmap(), plan.mark_visible, &timer);
+        last_resolved_ = 0;
+        if (last_refine_.paths > 0 || last_.marked > 0) {
+            const ChangeThreshold change{options_.curve.exposure, options_.curve.white, options_.refine_change_codes};
+            last_resolved_ = refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), change, &timer);
+        }
+        refined = last_resolved_ > 0;
+        resolve_ms = 0.0;
+        for (const auto& [name, t] : timer.totals()) {
+            StageTime& st = last_.stages[name == "dilate" ? "refine_dilate" : name];
+            st.cpu_ms += t.cpu_ms;
+            st.gpu_ms += t.gpu_ms;
+            st.runs += t.runs;
+            if (name == "refine_resolve" || name == "dilate") resolve_ms += t.cpu_ms;
+        }
+    }
     if (!net_ || net_->client_count() == 0) return;
-    const bool changed = last_.marked > 0;
+    const bool changed = last_.marked > 0 || refined;
+    const auto publish_start = std::chrono::steady_clock::now();
     if (options_.per_client_specular) send_per_client_frames(changed);
     else send_shared_frame(changed);
+    if (refined && last_.marked == 0) {
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - publish_start).count() + resolve_ms;
+        publish_ms_ = publish_ms_ <= 0.0 ? ms : 0.8 * publish_ms_ + 0.2 * ms;
+    }
 }
 
 void RenderServer::close_all(int code, const std::string& reason) {
@@ -357,7 +394,7 @@ void RenderServer::send_per_client_frames(bool changed) {
             baker_->trace_specular(c.specular.id(), c.reckoning.latest().position, &timer);
             c.traced_pose_time = pose_time;
         }
-        if (!shared) shared = baker_->read_lightmap();
+        if (!shared) shared = lightmap();
         bool is_key = false;
         std::vector<std::uint8_t> au;
         try {
@@ -398,7 +435,7 @@ void RenderServer::send_shared_frame(bool changed) {
     bool is_key = false;
     std::vector<std::uint8_t> au;
     try {
-        au = shared_encoder_->encode(baker_->read_lightmap(), need_key, &is_key);
+        au = shared_encoder_->encode(lightmap(), need_key, &is_key);
         encoder_failures_ = 0;
     } catch (const std::exception& e) {
         // A fresh encoder and a key frame for everyone next frame; give up
@@ -467,8 +504,8 @@ void RenderServer::step(int timeout_ms) {
 
 FloatImage RenderServer::client_lightmap(int client) const {
     auto it = clients_.find(client);
-    if (it == clients_.end() || !options_.per_client_specular) return baker_->read_lightmap();
-    return with_alpha_of(baker_->read_lightmap(), baker_->read_texture(it->second.specular.id()));
+    if (it == clients_.end() || !options_.per_client_specular) return lightmap();
+    return with_alpha_of(lightmap(), baker_->read_texture(it->second.specular.id()));
 }
 
 std::vector<int> RenderServer::client_ids() const {
@@ -478,6 +515,20 @@ std::vector<int> RenderServer::client_ids() const {
 }
 
 double RenderServer::bitrate_kbps() const { return bytes_sent() * 8.0 / 1000.0 / std::max(now(), 1e-3); }
+
+nlohmann::json RenderServer::refine_status() const {
+    if (!refiner_) return {{"enabled", false}};
+    const double texels = double(std::max<std::size_t>(refiner_->tracer().texel_count(), 1));
+    return {{"enabled", true},
+            {"converged", refiner_->converged()},
+            {"open_texels", last_refine_.open},
+            {"visible_open_texels", last_refine_.visible_open},
+            {"paths_per_texel", double(refiner_->paths_since_reset()) / texels},
+            {"last_frame_paths", last_refine_.paths},
+            {"last_frame_resolved_texels", last_resolved_},
+            {"vct_relative_error", refiner_->vct_rel_error()},
+            {"budget_ms", options_.refine_ms}};
+}
 
 std::string RenderServer::status_json() const {
     nlohmann::json stages = nlohmann::json::object();
@@ -501,6 +552,7 @@ std::string RenderServer::status_json() const {
                                              : *std::max_element(recent_frame_ms_.begin(), recent_frame_ms_.end())},
                           {"refused_handshakes", net_ ? net_->refused_handshakes() : 0},
                           {"tls", net_ && net_->tls()},
+                          {"refine", refine_status()},
                           {"uptime_s", seconds}}
         .dump();
 }

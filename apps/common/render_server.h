@@ -18,6 +18,7 @@
 #include "engine/light_set.h"
 #include "gi/dead_reckoning.h"
 #include "gi/lightmap_baker.h"
+#include "gi/lightmap_refiner.h"
 #include "gi/update_scheduler.h"
 #include "streaming/lightmap_codec.h"
 #include "streaming/protocol.h"
@@ -56,6 +57,13 @@ struct RenderServerOptions {
     // (a vanished served file is written again; a changed source is logged).
     double file_check_interval_s = 2.0;
     int max_encoder_failures = 3;   // shared stream: failed encodes in a row before the server gives up
+    // Progressive refinement (gi/lightmap_refiner.h): each frame spends at
+    // most refine_ms, and only what the frame period leaves, on GPU path
+    // tracing; clients get the blend of cone-traced and path-traced light.
+    bool refine = false;
+    double refine_ms = 20.0;
+    RefineOptions refine_options;
+    float refine_change_codes = 0.5f;   // a refined texel is re-sent when a channel moves by this many 8-bit codes
 };
 
 // The server cannot go on (its GPU context was lost, its encoder keeps
@@ -97,7 +105,12 @@ public:
     double bitrate_kbps() const;    // average over the server's lifetime
     const FrameStats& last_frame() const { return last_; }
     std::string status_json() const;
-    FloatImage lightmap() const { return baker_->read_lightmap(); }   // the shared lightmap
+    nlohmann::json refine_status() const;   // the /status "refine" object
+    FloatImage lightmap() const { return baker_->read_texture(published_lightmap()); }   // the shared lightmap
+    // What clients get: the refiner's output with refinement on, else the cone tracer's lightmap.
+    GLuint published_lightmap() const { return refiner_ ? refiner_->output() : baker_->lightmap(); }
+    const LightmapRefiner* refiner() const { return refiner_.get(); }
+    const RefineStats& last_refine() const { return last_refine_; }
     // What the last frame sent to `client` encoded (shared RGB, the client's A).
     FloatImage client_lightmap(int client) const;
     std::vector<int> client_ids() const;
@@ -142,6 +155,10 @@ private:
     LightSet lights_;
     std::vector<Light> current_lights_;
     std::unique_ptr<LightmapBaker> baker_;
+    std::unique_ptr<LightmapRefiner> refiner_;
+    RefineStats last_refine_;
+    std::size_t last_resolved_ = 0;    // texels the last frame's resolve re-published
+    double publish_ms_ = 0.0;          // resolve + encode of a refined frame, measured (the budget leaves room for it)
     UpdateScheduler scheduler_;
     std::unique_ptr<LightmapEncoder> shared_encoder_;   // broadcast mode only
     std::string codec_string_;

@@ -31,6 +31,7 @@ int run_serve(int argc, char** argv) {
     add_scene_options(args);
     add_gl_option(args);
     add_gi_options(args);
+    add_server_refine_options(args);
     args.option("--bind", "ADDR", "address to listen on", "127.0.0.1")
         .option("--port", "P", "port (0: any free port)", "8080")
         .option("--fps", "F", "server frames per second", "30")
@@ -75,6 +76,10 @@ int run_serve(int argc, char** argv) {
         if (!(o.curve.exposure > 0.0f && o.curve.white > 0.0f)) throw UsageError("--tone: both numbers must be > 0");
         o.fit_curve = false;
     }
+    const ServerRefine refine = server_refine_from_args(args);
+    o.refine = refine.on;
+    o.refine_ms = refine.budget_ms;
+    o.refine_options = refine.options;
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     o.network.bind = args.require("--bind");
     o.network.port = parse_int("--port", args.require("--port"), 0, 65535);

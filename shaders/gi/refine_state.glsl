@@ -1,0 +1,24 @@
+// A refined texel's state from its path sums (gi/lightmap_refiner.h), shared
+// by the list pass (which texels to trace) and the resolve pass (a converged
+// texel publishes its path-traced mean alone).
+#ifndef LC_REFINE_STATE_GLSL
+#define LC_REFINE_STATE_GLSL
+
+uniform float u_min_paths;
+uniform float u_max_paths;
+uniform float u_target_rel_se;
+uniform float u_floor;          // luminance floor of the relative error
+
+// sum: RGB sum + paths; mom: sum Y, sum Y^2, first hits on back faces, non-finite paths.
+bool lc_refine_buried(vec4 sum, vec4 mom) { return 2.0 * mom.z > sum.w + mom.w; }
+
+bool lc_refine_closed(vec4 sum, vec4 mom) {
+    float n = sum.w;
+    if (n < u_min_paths) return false;
+    if (lc_refine_buried(sum, mom) || n >= u_max_paths) return true;
+    float mean = mom.x / n;
+    float var = max(0.0, (mom.y - n * mean * mean) / (n - 1.0));
+    return sqrt(var / n) <= u_target_rel_se * max(mean, u_floor);
+}
+
+#endif

@@ -1,0 +1,247 @@
+// Progressive refinement (gi/lightmap_refiner) on its own and in the render
+// server's loop: adaptive stop, visible texels first, reset on a light
+// change, no pop when the first noisy paths arrive, convergence to the
+// Embree reference, and no frames once converged.
+#include "apps/common/render_server.h"
+#include "engine/scene_loader.h"
+#include "gi/lightmap_refiner.h"
+#include "tests/gi_fixture.h"
+#include "tests/temp_dir.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <iostream>
+
+using namespace lc;
+
+namespace {
+
+constexpr int kLightmap = 32;
+
+double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+std::unique_ptr<test::BakedScene> cornell() {
+    return test::bake_scene(make_builtin_scene("cornell"), test::bake_options(kLightmap, 32, glm::vec3(0.0f, 1.0f, 3.0f)));
+}
+
+RefineOptions quick_options() {
+    RefineOptions o;
+    o.target_rel_se = 0.1;   // converges in seconds at 32^2 on llvmpipe
+    o.min_paths = 16;
+    o.max_paths = 4096;
+    return o;
+}
+
+// Paths for every open texel until none is left (bounded).
+int refine_to_convergence(LightmapRefiner& r, const LightSet& lights) {
+    for (int i = 0; i < 400; ++i)
+        if (r.refine_paths(lights, 1u << 20).converged) return i;
+    return -1;
+}
+
+// Mean luminance of `img` over the refiner's texels, and the relative RMS change between two images there.
+double mean_over_texels(const LightmapRefiner& r, const FloatImage& img) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) sum += luminance(img.at(r.tracer().texel(i).x, r.tracer().texel(i).y));
+    return sum / double(std::max<std::size_t>(r.tracer().texel_count(), 1));
+}
+
+double relative_rms_change(const LightmapRefiner& r, const FloatImage& a, const FloatImage& b) {
+    double d2 = 0.0;
+    for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) {
+        const glm::ivec2 t = r.tracer().texel(i);
+        const double d = luminance(a.at(t.x, t.y)) - luminance(b.at(t.x, t.y));
+        d2 += d * d;
+    }
+    return std::sqrt(d2 / double(std::max<std::size_t>(r.tracer().texel_count(), 1))) / mean_over_texels(r, a);
+}
+
+}  // namespace
+
+TEST_CASE("refinement: texels stop at their target error and a converged lightmap costs nothing", "[refine]") {
+    auto b = cornell();
+    LightmapRefiner r(b->scene, kLightmap, quick_options());
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    const int rounds = refine_to_convergence(r, *b->lights);
+    REQUIRE(rounds >= 0);
+    CHECK(r.converged());
+    // Every texel met the target, or was buried, or hit the cap.
+    const std::vector<TexelEstimate> est = r.tracer().read_estimates();
+    double mean = 0.0;
+    for (const TexelEstimate& e : est) mean += e.luminance();
+    mean /= double(est.size());
+    float fewest = 1e30f, most = 0.0f;
+    for (const TexelEstimate& e : est) {
+        const bool met = e.paths >= 16.0f && e.std_error() <= 0.1 * std::max<double>(e.luminance(), 0.01 * mean) * 1.0001;
+        CHECK((met || e.buried() || e.paths >= 4096.0f));
+        if (!e.buried()) {
+            fewest = std::min(fewest, e.paths);
+            most = std::max(most, e.paths);
+        }
+    }
+    std::cout << "refinement: converged in " << rounds << " rounds, " << r.paths_since_reset() << " paths, per texel "
+              << fewest << " to " << most << "\n";
+    // Adaptive: noisy texels took more paths than quiet ones.
+    CHECK(most > 2.0f * fewest);
+    // Nothing more to trace, nothing more to publish.
+    const RefineStats again = r.refine(*b->lights, 1000.0);
+    CHECK(again.converged);
+    CHECK(again.paths == 0);
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}) == 0);
+}
+
+TEST_CASE("refinement: visible texels are traced first", "[refine]") {
+    auto b = cornell();
+    LightmapRefiner r(b->scene, kLightmap, quick_options());
+    // A markmap marking the left half of the lightmap as visible.
+    Texture mark = Texture::create(GL_TEXTURE_2D);
+    glTextureStorage2D(mark.id(), 1, GL_R8UI, kLightmap, kLightmap);
+    std::vector<std::uint8_t> bits(kLightmap * kLightmap, 0);
+    for (int y = 0; y < kLightmap; ++y)
+        for (int x = 0; x < kLightmap / 2; ++x) bits[std::size_t(y) * kLightmap + x] = kMarkSpecular;
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(mark.id(), 0, 0, 0, kLightmap, kLightmap, GL_RED_INTEGER, GL_UNSIGNED_BYTE, bits.data());
+    std::size_t visible = 0;
+    for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) visible += r.tracer().texel(i).x < kLightmap / 2;
+    REQUIRE(visible > 20);
+    REQUIRE(visible < r.tracer().texel_count());
+    const RefineStats s = r.refine_paths(*b->lights, visible / 2, mark.id(), true);
+    CHECK(s.visible_open == visible);
+    CHECK(s.paths == visible / 2);
+    const std::vector<TexelEstimate> est = r.tracer().read_estimates();
+    std::size_t traced_visible = 0, traced_hidden = 0;
+    for (std::size_t i = 0; i < est.size(); ++i) (r.tracer().texel(i).x < kLightmap / 2 ? traced_visible : traced_hidden) += est[i].paths + est[i].dropped > 0.0f;
+    CHECK(traced_visible == visible / 2);
+    CHECK(traced_hidden == 0);
+    // The next call goes on from the visible texels not traced yet (a rotating
+    // window over the visible ones), then the rest.
+    r.refine_paths(*b->lights, visible + 10, mark.id(), false);
+    std::size_t untraced_visible = 0;
+    traced_hidden = 0;
+    const std::vector<TexelEstimate> est2 = r.tracer().read_estimates();
+    for (std::size_t i = 0; i < est2.size(); ++i) {
+        const bool traced = est2[i].paths + est2[i].dropped > 0.0f;
+        if (r.tracer().texel(i).x < kLightmap / 2) untraced_visible += !traced;
+        else traced_hidden += traced;
+    }
+    CHECK(untraced_visible == 0);
+    CHECK(traced_hidden == 10);
+}
+
+TEST_CASE("refinement: the first noisy paths do not pop, and the blend is what prevents it", "[refine]") {
+    auto b = cornell();
+    const auto first_step = [&](bool blend) {
+        RefineOptions o = quick_options();
+        o.blend = blend;
+        LightmapRefiner r(b->scene, kLightmap, o);
+        r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+        const FloatImage before = b->baker->read_texture(r.output());
+        r.refine_paths(*b->lights, r.tracer().texel_count());   // one path per texel
+        r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+        return relative_rms_change(r, before, b->baker->read_texture(r.output()));
+    };
+    const double with_blend = first_step(true), without = first_step(false);
+    std::cout << "refinement: first path per texel moves the published lightmap by " << with_blend
+              << " (relative RMS) with the blend, " << without << " without\n";
+    // One path per texel has a relative spread of order 1; the blend weighs it
+    // as 1 / (1 + 16) of the cone tracer's answer before the error is measured.
+    CHECK(with_blend < 0.2);
+    CHECK(without > 0.5);
+}
+
+TEST_CASE("refinement: after a reset the cone-traced value shows at once; refined, it agrees with Embree", "[refine]") {
+    auto b = cornell();
+    LightmapRefiner r(b->scene, kLightmap, quick_options());
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    REQUIRE(refine_to_convergence(r, *b->lights) >= 0);
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    const FloatImage vct = b->baker->read_lightmap(), refined = b->baker->read_texture(r.output());
+    // Against the Embree reference of the same texels: the refined lightmap is
+    // closer than the cone tracer's, and unbiased within its noise.
+    ReferenceOptions ro;
+    ro.lightmap = kLightmap;
+    ro.spp = 1024;
+    ro.seed = 5;
+    const ReferenceResult ref = trace_reference(b->scene, ro);
+    double e_vct = 0.0, e_ref = 0.0, sum_ref = 0.0, sum_out = 0.0, se2 = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) {
+        const glm::ivec2 t = r.tracer().texel(i);
+        if (!ref.valid[std::size_t(t.y) * kLightmap + t.x]) continue;
+        const double y = luminance(ref.lightmap.at(t.x, t.y));
+        e_vct += std::pow(luminance(vct.at(t.x, t.y)) - y, 2.0);
+        e_ref += std::pow(luminance(refined.at(t.x, t.y)) - y, 2.0);
+        sum_ref += y;
+        sum_out += luminance(refined.at(t.x, t.y));
+        se2 += double(ref.lightmap.at(t.x, t.y)[3]) * ref.lightmap.at(t.x, t.y)[3];
+        ++n;
+    }
+    REQUIRE(n > 300);
+    const double mean_ref = sum_ref / n, rmse_vct = std::sqrt(e_vct / n) / mean_ref, rmse_ref = std::sqrt(e_ref / n) / mean_ref;
+    std::cout << "refinement: relative RMSE against Embree: cone tracer " << rmse_vct << ", refined " << rmse_ref
+              << "; mean ratio " << sum_out / sum_ref << "; measured cone-tracer error " << r.vct_rel_error() << "\n";
+    // Converged texels hold their path-traced mean: the error left is their
+    // noise (the 0.1 target) and the reference's own.
+    const double expected = std::sqrt(0.1 * 0.1 + se2 / n / (mean_ref * mean_ref));
+    CHECK(rmse_ref < 1.4 * expected);
+    CHECK(rmse_ref < 0.6 * rmse_vct);
+    // Unbiased: the mean within about 3 standard errors of the mean (0.1 / sqrt(n) relative).
+    CHECK(sum_out / sum_ref == Approx(1.0).epsilon(3.0 * 0.1 / std::sqrt(double(n)) + 0.005));
+    // The refiner's own measure of the cone tracer's error is the real one.
+    CHECK(r.vct_rel_error() == Approx(rmse_vct).epsilon(0.25));
+
+    // A light change: every estimate is forgotten; the new cone-traced lightmap shows at once.
+    b->scene.lights[0].intensity *= 3.0f;
+    b->lights->update(*b->gpu, b->scene.lights);
+    b->baker->bake();
+    r.reset();
+    CHECK_FALSE(r.converged());
+    CHECK(r.paths_since_reset() == 0);
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    const FloatImage vct2 = b->baker->read_lightmap(), shown = b->baker->read_texture(r.output());
+    for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) {
+        const glm::ivec2 t = r.tracer().texel(i);
+        if (b->positions.at(t.x, t.y)[3] <= 0.0f) continue;
+        for (int c = 0; c < 3; ++c) REQUIRE(shown.at(t.x, t.y)[c] == vct2.at(t.x, t.y)[c]);
+    }
+    CHECK(mean_over_texels(r, vct2) > 1.05 * mean_over_texels(r, vct));
+}
+
+TEST_CASE("refinement in the server: refines, resets on a light edit, and sends nothing once converged", "[refine][server]") {
+    test::gl_context();
+    test::TempDir dir;
+    Scene scene = load_scene("builtin:cornell");
+    AtlasOptions atlas;
+    atlas.resolution = kLightmap;
+    atlas_scene(scene, atlas);
+    RenderServerOptions o;
+    o.listen = false;
+    o.bake.lightmap = kLightmap;
+    o.bake.voxels = 32;
+    o.fps = 2.0;            // a long period: the budget, not the period, bounds refinement
+    o.refine = true;
+    o.refine_ms = 400.0;
+    o.refine_options = quick_options();
+    RenderServer server(scene, o);
+    REQUIRE(server.refiner());
+    int frames = 0;
+    while (!server.refiner()->converged() && frames < 300) {
+        server.frame();
+        ++frames;
+    }
+    REQUIRE(server.refiner()->converged());
+    const double paths = double(server.refiner()->paths_since_reset());
+    server.frame();
+    CHECK(server.last_refine().paths == 0);
+    CHECK(server.refiner()->paths_since_reset() == paths);
+    std::vector<Light> lights = server.lights();
+    lights[0].intensity *= 2.0f;
+    server.set_lights(lights);
+    server.frame();
+    CHECK_FALSE(server.refiner()->converged());
+    CHECK(server.refiner()->paths_since_reset() == server.last_refine().paths);
+    std::cout << "refinement in the server: converged in " << frames << " frames (" << paths
+              << " paths); after a light edit the frame traced " << server.last_refine().paths << " paths\n";
+}
