@@ -4,6 +4,7 @@ add_library(lc_cli STATIC
   common/gi_setup.cpp
   common/session.cpp
   common/svg_plot.cpp
+  common/png_plot.cpp
   common/render_server.cpp
   common/experiments.cpp
   common/page_runner.cpp
@@ -27,6 +28,7 @@ add_executable(lightcast
   lightcast/cmd_compare.cpp
   lightcast/cmd_bench_web.cpp
   lightcast/cmd_bench_soak.cpp
+  lightcast/cmd_bench_refine.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
 target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web"

@@ -111,6 +111,9 @@ public:
     GLuint published_lightmap() const { return refiner_ ? refiner_->output() : baker_->lightmap(); }
     const LightmapRefiner* refiner() const { return refiner_.get(); }
     const RefineStats& last_refine() const { return last_refine_; }
+    std::size_t last_resolved() const { return last_resolved_; }   // texels the last frame re-published
+    // Whether the last frame changed what clients get (a frame would be sent).
+    bool last_frame_changed() const { return last_.marked > 0 || last_resolved_ > 0; }
     // What the last frame sent to `client` encoded (shared RGB, the client's A).
     FloatImage client_lightmap(int client) const;
     std::vector<int> client_ids() const;

@@ -69,6 +69,7 @@ int run_bench_views(int argc, char** argv);
 int run_bench_all(int argc, char** argv);
 int run_bench_web(int argc, char** argv);
 int run_bench_soak(int argc, char** argv);
+int run_bench_refine(int argc, char** argv);
 
 int run_bench(int argc, char** argv) {
     if (argc >= 2 && std::strcmp(argv[1], "stream") == 0) return run_bench_stream(argc, argv);
@@ -78,9 +79,10 @@ int run_bench(int argc, char** argv) {
     if (argc >= 2 && std::strcmp(argv[1], "all") == 0) return run_bench_all(argc, argv);
     if (argc >= 2 && std::strcmp(argv[1], "web") == 0) return run_bench_web(argc, argv);
     if (argc >= 2 && std::strcmp(argv[1], "soak") == 0) return run_bench_soak(argc, argv);
+    if (argc >= 2 && std::strcmp(argv[1], "refine") == 0) return run_bench_refine(argc, argv);
     if (argc < 2 || std::strcmp(argv[1], "vrlm") != 0) {
         if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
-            std::puts("usage: lightcast bench vrlm|stream|error|sweep|views|web|soak|all [options]\n\nbenchmarks:\n"
+            std::puts("usage: lightcast bench vrlm|stream|error|sweep|views|web|soak|refine|all [options]\n\nbenchmarks:\n"
                       "  vrlm     VRLM against the Cloud Baking baseline (see 'lightcast bench vrlm --help')\n"
                       "  stream   lightmap stream bitrate against 1080p pixel streaming, server time with\n"
                       "           1, 8 and 32 clients (see 'lightcast bench stream --help')\n"
@@ -91,10 +93,12 @@ int run_bench(int argc, char** argv) {
                       "  views    SSIM of lightmap GI against per-pixel cones at several views (paper exp. 2)\n"
                       "  soak     a real server under churning, misbehaving clients: RSS, frame time, close\n"
                       "           codes, SIGTERM (see 'lightcast bench soak --help')\n"
+                      "  refine   error over wall time while the server refines by path tracing after a light\n"
+                      "           change, with the stream's bitrate (see 'lightcast bench refine --help')\n"
                       "  all      every experiment on builtin:cornell and the shared scenes, with summary.json");
             return 0;
         }
-        throw UsageError("expected a benchmark name: vrlm, stream, error, sweep, views, web, soak or all (see lightcast bench --help)");
+        throw UsageError("expected a benchmark name: vrlm, stream, error, sweep, views, web, soak, refine or all (see lightcast bench --help)");
     }
     ArgParser args("lightcast bench vrlm [options] --out DIR",
                    "Runs ours (VRLM + update strategies) and the Cloud Baking baseline over the same session:\n"
