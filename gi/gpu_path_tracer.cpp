@@ -224,6 +224,10 @@ GpuPathTracer::GpuPathTracer(const Scene& scene, int resolution, const PathTrace
     const GLsizeiptr bytes = std::max<GLsizeiptr>(GLsizeiptr(texels_.size() * sizeof(glm::vec4)), 16);
     glNamedBufferStorage(sum_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(moments_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    truncated_ = Buffer::create();
+    glNamedBufferStorage(truncated_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    const GLuint zero = 0;
+    glClearNamedBufferData(truncated_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     reset();
     log_info("path tracer: ", triangles_, " triangles (BVH ", bvh.nodes.size(), " nodes, depth ", bvh.depth, "), ",
              emitters.size(), " emissive, ", layer_of.size(), " texture layers of ", size, "^2, ", texels_.size(), " texels");
@@ -256,6 +260,7 @@ void GpuPathTracer::trace(const LightSet& lights, GLuint work, std::uint32_t off
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, work);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sum_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, moments_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, truncated_.id());
     glBindTextureUnit(24, layers_.id());
     for (int k = 0; k < paths; ++k) {
         glDispatchCompute((count + 63) / 64, 1, 1);
@@ -267,6 +272,12 @@ void GpuPathTracer::trace(const LightSet& lights, GLuint work, std::uint32_t off
 
 void GpuPathTracer::trace_all(const LightSet& lights, int paths, StageTimer* timer) {
     trace(lights, all_work_.id(), 0, static_cast<std::uint32_t>(texels_.size()), paths, timer);
+}
+
+std::uint64_t GpuPathTracer::truncated_paths() const {
+    GLuint n = 0;
+    glGetNamedBufferSubData(truncated_.id(), 0, sizeof(n), &n);
+    return n;
 }
 
 std::vector<TexelEstimate> GpuPathTracer::read_estimates() const {

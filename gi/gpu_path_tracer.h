@@ -67,13 +67,16 @@ public:
     GLuint moments() const { return moments_.id(); }     // vec4: sum Y, sum Y^2, back, dropped
     GLuint texel_map() const { return texel_map_.id(); } // R32I lightmap-sized: texel index, -1 = none
     GLuint texel_data() const { return texel_data_.id(); }   // 2 vec4 per texel: origin + packed (x, y), normal
-    std::uint64_t rays_traced_estimate() const { return paths_traced_; }   // paths dispatched so far
+    std::uint64_t paths_dispatched() const { return paths_traced_; }
+    // Paths ended early because llvmpipe's loop limit was near (their tail is
+    // lost; see shaders/gi/bvh_trace.glsl), since construction (reads back).
+    std::uint64_t truncated_paths() const;
 
 private:
     int resolution_;
     PathTracerOptions options_;
     Program program_;
-    Buffer nodes_, tri_geom_, tri_shade_, materials_, emitters_, texel_data_, sum_, moments_, all_work_;
+    Buffer nodes_, tri_geom_, tri_shade_, materials_, emitters_, texel_data_, sum_, moments_, all_work_, truncated_;
     Texture layers_, texel_map_;
     std::vector<glm::ivec2> texels_;
     std::size_t triangles_ = 0;

@@ -31,6 +31,7 @@ layout(std430, binding = 16) readonly buffer LcWork { uint lc_work[]; };
 // Per texel: RGB sum + path count; luminance sum, luminance^2 sum, first hits on back faces, non-finite paths.
 layout(std430, binding = 17) buffer LcAccum { vec4 lc_sum[]; };
 layout(std430, binding = 18) buffer LcMoments { vec4 lc_moments[]; };
+layout(std430, binding = 20) buffer LcTruncated { uint lc_truncated_paths; };   // paths cut by the step budget
 
 uniform uint u_offset;          // first work entry of this dispatch
 uniform uint u_count;           // work entries in this dispatch
@@ -85,7 +86,7 @@ bool lc_visible(vec3 q, vec3 l, float distance) {
 // The punctual lights' Lambertian reflection at q, over the albedo.
 vec3 lc_punctual(vec3 q, vec3 ng) {
     vec3 sum = vec3(0.0);
-    for (int i = 0; i < u_light_count.x; ++i) {
+    for (int i = 0; i < u_light_count.x && lc_step(); ++i) {
         LcLightSample s = lc_sample_light(u_lights[i], q);
         float c = dot(ng, s.l);
         if (c <= 0.0 || lc_luminance(s.radiance) <= 0.0) continue;
@@ -97,7 +98,7 @@ vec3 lc_punctual(vec3 q, vec3 ng) {
 // Emitter slot whose power interval holds u.
 uint lc_pick_emitter(float u) {
     int lo = 0, hi = lc_emitters.length() - 1;
-    while (lo < hi) {
+    while (lo < hi && lc_step()) {
         int mid = (lo + hi) / 2;
         if (lc_emitters[mid].y > u) hi = mid; else lo = mid + 1;
     }
@@ -150,9 +151,10 @@ vec3 lc_trace_path(vec3 origin, vec3 normal, vec3 dir, out bool back) {
     back = false;
     vec3 radiance = lc_emitter_sample(origin, normal);
     vec3 throughput = vec3(1.0);
-    for (int bounce = 1; bounce <= u_max_bounces; ++bounce) {
+    for (int bounce = 1; bounce <= u_max_bounces && lc_step(); ++bounce) {
         LcHit h;
-        if (!lc_bvh_query(origin, dir, LC_INF, false, h)) break;   // no environment light
+        bool hit = lc_bvh_query(origin, dir, LC_INF, false, h);
+        if (g_truncated || !hit) break;   // no environment light (or the step budget is spent: the tail is lost)
         vec3 ng = lc_tri_shade[3u * h.slot].xyz;
         if (ng == vec3(0.0)) break;
         bool front = dot(dir, ng) < 0.0;
@@ -203,6 +205,7 @@ void main() {
         sum += vec4(L, 1.0);
         mom.xyz += vec3(y, y * y, back ? 1.0 : 0.0);
     }
+    if (g_truncated) atomicAdd(lc_truncated_paths, 1u);
     lc_sum[texel] = sum;
     lc_moments[texel] = mom;
 }

@@ -253,6 +253,8 @@ int run_bench_refine(int argc, char** argv) {
         {"gpu_paths_per_second", gpu_paths_per_s},
         {"embree_paths_per_second", embree_paths_per_s},
         {"embree_threads", reference.stats.threads},
+        {"gpu_paths_truncated", refiner.tracer().truncated_paths()},
+        {"gpu_paths_dispatched", refiner.tracer().paths_dispatched()},
         {"frames_sent", frames_sent},
         {"reference", reference_stats_json(reference.stats)},
         {"reference_noise_relative", reference.stats.rms_std_error_over_mean},

@@ -7,6 +7,22 @@
 
 #define LC_BVH_STACK 64
 
+// Mesa's llvmpipe ends every loop of a shader once the loop iterations of an
+// invocation group (8 lanes) add up to 65535, silently: a traversal cut there
+// misses its hits. Each lane counts its own iterations here; past
+// LC_STEP_BUDGET (8 lanes x 8000 < 65535) queries give up and report it, so
+// the caller ends the path instead of trusting a cut traversal.
+#ifndef LC_STEP_BUDGET
+#define LC_STEP_BUDGET 8000u
+#endif
+uint g_steps = 0u;
+bool g_truncated = false;
+bool lc_step() {
+    g_steps += 1u;
+    if (g_steps > LC_STEP_BUDGET) g_truncated = true;
+    return !g_truncated;
+}
+
 // Node: lo.xyz + (inner: second child | leaf: first slot), hi.xyz + count (0 = inner).
 layout(std430, binding = 10) readonly buffer LcBvhNodes { vec4 lc_nodes[]; };
 // Per triangle slot (BVH order), three vec4: corner a + material (| 0x80000000
@@ -82,6 +98,7 @@ float lc_enter_box(uint i, vec3 o, vec3 inv_d, float tmax) {
 }
 
 // Closest hit along o + t d, t in (0, tmax); any_hit: stop at the first one.
+// Unreliable once g_truncated is set (the step budget ran out).
 bool lc_bvh_query(vec3 o, vec3 d, float tmax, bool any_hit, out LcHit hit) {
     hit.slot = 0u;
     hit.t = tmax;
@@ -94,12 +111,12 @@ bool lc_bvh_query(vec3 o, vec3 d, float tmax, bool any_hit, out LcHit hit) {
     int top = 0;
     uint node = 0u;
     if (lc_enter_box(0u, o, inv_d, tmax) > tmax) return false;
-    while (true) {
+    while (lc_step()) {
         vec4 lo = lc_nodes[2u * node], hi = lc_nodes[2u * node + 1u];
         uint count = floatBitsToUint(hi.w);
         if (count > 0u) {
             uint first = floatBitsToUint(lo.w);
-            for (uint k = 0u; k < count; ++k) {
+            for (uint k = 0u; k < count && lc_step(); ++k) {
                 float t;
                 vec2 uv;
                 uint slot = first + k;
@@ -127,7 +144,7 @@ bool lc_bvh_query(vec3 o, vec3 d, float tmax, bool any_hit, out LcHit hit) {
         }
         // Pop until a node the ray still reaches before the best hit.
         bool next = false;
-        while (top > 0) {
+        while (top > 0 && lc_step()) {
             node = stack[--top];
             if (lc_enter_box(node, o, inv_d, hit.t) <= hit.t) { next = true; break; }
         }
@@ -136,9 +153,10 @@ bool lc_bvh_query(vec3 o, vec3 d, float tmax, bool any_hit, out LcHit hit) {
     return found;
 }
 
+// A cut query counts as occluded: the path loses that light, it gains none.
 bool lc_occluded(vec3 o, vec3 d, float tmax) {
     LcHit h;
-    return lc_bvh_query(o, d, tmax, true, h);
+    return lc_bvh_query(o, d, tmax, true, h) || g_truncated;
 }
 
 #endif
