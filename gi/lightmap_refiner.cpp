@@ -227,22 +227,44 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     return changed;
 }
 
-FloatImage LightmapRefiner::read_samples() const {
-    FloatImage img;
-    img.width = img.height = resolution_;
-    img.rgba.assign(std::size_t(resolution_) * resolution_ * 4, 0.0f);
-    for (std::size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = -1.0f;
+RefineSummary LightmapRefiner::summarize() const {
+    RefineSummary r;
     const std::vector<TexelEstimate> est = tracer_.read_estimates();
-    for (std::size_t i = 0; i < est.size(); ++i) {
-        const glm::ivec2 t = tracer_.texel(i);
-        float* p = img.at(t.x, t.y);
-        p[0] = est[i].paths;
-        const float y = est[i].luminance();
-        p[1] = y > 0.0f ? est[i].std_error() / std::max<float>(y, float(floor_)) : 0.0f;
-        p[2] = est[i].buried() ? 1.0f : 0.0f;
-        p[3] = 1.0f;
+    r.texels = est.size();
+    double rel = 0.0, err2 = 0.0, sum_y = 0.0;
+    std::size_t with_se = 0;
+    const double rho = vct_rel_error_ > 0.0 ? vct_rel_error_ : 0.3;
+    // Texels without paths yet: their scale is the mean of the others.
+    double ybar = 0.0;
+    std::size_t traced = 0;
+    for (const TexelEstimate& e : est)
+        if (e.paths > 0.0f) {
+            ybar += e.luminance();
+            ++traced;
+        }
+    ybar = traced ? ybar / double(traced) : 0.0;
+    for (const TexelEstimate& e : est) {
+        r.mean_paths += e.paths;
+        if (e.paths >= 2.0f && e.buried()) {
+            ++r.buried;
+            continue;
+        }
+        const double y = e.paths > 0.0f ? e.luminance() : ybar, se = e.std_error(), n = e.paths;
+        const bool closed = n >= options_.min_paths && (n >= options_.max_paths || se <= options_.target_rel_se * std::max(y, floor_));
+        r.open += !closed;
+        if (n >= 2.0) {
+            rel += se / std::max(y, std::max(floor_, 1e-30));
+            ++with_se;
+        }
+        const double w = closed ? 1.0 : n / (n + vct_paths_);
+        err2 += (1.0 - w) * (1.0 - w) * rho * rho * y * y + w * w * se * se;
+        sum_y += y;
     }
-    return img;
+    if (r.texels) r.mean_paths /= double(r.texels);
+    if (with_se) r.mean_relative_se = rel / double(with_se);
+    const std::size_t counted = r.texels - r.buried;
+    if (counted && sum_y > 0.0) r.expected_relative_error = std::sqrt(err2 / double(counted)) / (sum_y / double(counted));
+    return r;
 }
 
 }  // namespace lc

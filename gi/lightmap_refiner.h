@@ -47,6 +47,17 @@ struct ChangeThreshold {
     float codes = 0.0f;            // 0: every change is published
 };
 
+// The refinement's state over all texels (a readback; the studio's plot).
+struct RefineSummary {
+    std::size_t texels = 0, open = 0, buried = 0;
+    double mean_paths = 0.0;
+    double mean_relative_se = 0.0;   // of the path-traced luminance, over texels with >= 2 paths
+    // Expected relative RMS error of the published lightmap: per texel the
+    // cone tracer's share (1 - w) of its measured error and the paths' share w
+    // of their SE (w = n / (n + vct paths)), over the mean luminance.
+    double expected_relative_error = 0.0;
+};
+
 struct RefineStats {
     std::size_t paths = 0;         // traced this call
     std::size_t open = 0, visible_open = 0, closed = 0;
@@ -82,8 +93,9 @@ public:
     double vct_rel_error() const { return vct_rel_error_; }   // measured RMS error of the VCT / mean (0: not yet)
     double ms_per_path() const { return ms_per_path_; }        // measured cost (wall ms per texel-path)
     std::uint64_t paths_since_reset() const { return paths_since_reset_; }
-    // Per lightmap texel (rows in UV order): paths so far, relative SE (luminance), -1 where no texel.
-    FloatImage read_samples() const;
+    RefineSummary summarize() const;   // reads back every texel's sums
+    double luminance_floor() const { return floor_; }
+    std::uint64_t max_paths_per_texel() const { return std::uint64_t(options_.max_paths); }
 
 private:
     void measure_vct_error(GLuint vct);

@@ -97,6 +97,9 @@ SessionSettings StudioApp::settings_for(const BakeOptions& bake) const {
     s.bake = bake;
     s.listen = options_.serve_port.has_value();
     s.token = options_.token;
+    s.refine = options_.refine.on;
+    s.refine_ms = options_.refine.budget_ms;
+    s.refine_options = options_.refine.options;
     if (s.listen) {
         s.network.bind = options_.bind;
         s.network.port = *options_.serve_port;

@@ -11,6 +11,7 @@ namespace lc {
 void add_studio_options(ArgParser& args) {
     add_scene_options(args);
     add_gi_options(args);
+    add_server_refine_options(args);
     args.option("--serve", "PORT", "also run the render server on this port (HTTP + WebSocket, as 'lightcast serve')")
         .option("--bind", "ADDR", "address to listen on with --serve", "127.0.0.1")
         .option("--token", "T", "secret that browser light edits must carry (default: edits refused)")
@@ -30,6 +31,7 @@ StudioOptions studio_options_from_args(const ArgParser& args) {
     o.lights = args.all("--light");
     o.no_default_light = args.has("--no-default-light");
     o.bake = bake_options_from_args(args);
+    o.refine = server_refine_from_args(args);
     if (o.bake.lightmap % 2) throw UsageError("--lightmap must be even for the video frame");
     if (auto p = args.get("--serve")) o.serve_port = parse_int("--serve", *p, 0, 65535);
     o.bind = args.require("--bind");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "apps/common/cli_args.h"
+#include "apps/common/gi_setup.h"
 #include "engine/scene.h"
 #include "gi/lightmap_baker.h"
 
@@ -17,6 +18,7 @@ struct StudioOptions {
     std::vector<std::string> lights;     // --light specs, for the first scene
     bool no_default_light = false;
     BakeOptions bake;
+    ServerRefine refine;                 // --refine, --refine-ms, --refine-target-se ...
     std::optional<int> serve_port;       // --serve PORT: listen (HTTP + WebSocket)
     std::string bind = "127.0.0.1";
     std::string token;

@@ -19,12 +19,15 @@ StudioSession::StudioSession(Scene scene, const AtlasStats& atlas, const Session
     o.network = settings.network;
     o.bake = settings.bake;
     o.token = settings.token;
+    o.refine = settings.refine;
+    o.refine_ms = settings.refine_ms;
+    o.refine_options = settings.refine_options;
     log_info("computing the lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ", ", o.bake.voxels,
              "^3 voxels)...");
     server_ = std::make_unique<RenderServer>(scene_, o);
     renderer_ = std::make_unique<DirectRenderer>(server_->gpu_scene());
     renderer_->set_lights(server_->lights());
-    gi_ = std::make_unique<LightmapGi>(server_->baker().lightmap());
+    gi_ = std::make_unique<LightmapGi>(server_->published_lightmap());
     renderer_->set_gi(gi_.get());
     valid_texels_ = server_->baker().tsg().count_valid();
 }

@@ -18,6 +18,9 @@ struct SessionSettings {
     bool listen = false;            // --serve: HTTP + WebSocket
     StreamServerOptions network;    // port, bind, web_root, scene_root
     std::string token;
+    bool refine = false;            // progressive path-traced refinement (gi/lightmap_refiner.h)
+    double refine_ms = 20.0;
+    RefineOptions refine_options;
 };
 
 class StudioSession {

@@ -1,5 +1,7 @@
 #include "apps/studio/texture_views.h"
 
+#include "gi/lightmap_refiner.h"
+
 #include "engine/gl_state.h"
 #include "gi/texel_gbuffer.h"
 
@@ -103,6 +105,25 @@ void LightmapView::run(GLuint lightmap, GLuint tsg_position, int resolution, boo
     glDispatchCompute(groups(resolution), groups(resolution), 1);
     finish_pass();
     unbind_units(2, 1);
+}
+
+RefineView::RefineView() : program_({{GL_COMPUTE_SHADER, "studio_refine_view.comp"}}) {}
+
+void RefineView::run(const LightmapRefiner& refiner, int resolution, int mode) {
+    ScopedGlState saved;
+    out_.ensure(resolution, resolution);
+    program_.use();
+    program_.set("u_resolution", resolution);
+    program_.set("u_mode", mode);
+    program_.set("u_target", float(refiner.options().target_rel_se));
+    program_.set("u_floor", float(refiner.luminance_floor()));
+    program_.set("u_max_paths", float(std::max<std::uint64_t>(refiner.max_paths_per_texel(), 16)));
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, refiner.tracer().sums());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, refiner.tracer().moments());
+    glBindImageTexture(1, refiner.tracer().texel_map(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32I);
+    glBindImageTexture(0, out_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    glDispatchCompute(groups(resolution), groups(resolution), 1);
+    finish_pass();
 }
 
 VoxelSliceView::VoxelSliceView() : program_({{GL_COMPUTE_SHADER, "studio_voxel_slice.comp"}}) {}

@@ -72,6 +72,20 @@ private:
     ViewTexture out_;
 };
 
+class LightmapRefiner;
+
+// The refinement's per-texel paths (mode 0) or relative SE (mode 1) as a heat map.
+class RefineView {
+public:
+    RefineView();
+    void run(const LightmapRefiner& refiner, int resolution, int mode);
+    GLuint texture() const { return out_.id(); }
+
+private:
+    Program program_;
+    ViewTexture out_;
+};
+
 enum class VoxelChannel : int { Albedo = 0, Radiance = 1, Opacity = 2 };
 
 struct VoxelSlice {
