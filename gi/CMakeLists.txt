@@ -19,5 +19,6 @@ add_library(lc_gi STATIC
   bvh.cpp
   gpu_path_tracer.cpp
   lightmap_refiner.cpp
+  cpu_refine_worker.cpp
 )
 target_link_libraries(lc_gi PUBLIC lc_engine PRIVATE embree)

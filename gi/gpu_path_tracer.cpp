@@ -274,6 +274,13 @@ void GpuPathTracer::trace_all(const LightSet& lights, int paths, StageTimer* tim
     trace(lights, all_work_.id(), 0, static_cast<std::uint32_t>(texels_.size()), paths, timer);
 }
 
+void GpuPathTracer::upload_sums(const std::vector<float>& sums, const std::vector<float>& moments) {
+    const std::size_t n = texels_.size() * 4;
+    if (sums.size() != n || moments.size() != n || n == 0) return;
+    glNamedBufferSubData(sum_.id(), 0, GLsizeiptr(n * sizeof(float)), sums.data());
+    glNamedBufferSubData(moments_.id(), 0, GLsizeiptr(n * sizeof(float)), moments.data());
+}
+
 std::uint64_t GpuPathTracer::truncated_paths() const {
     GLuint n = 0;
     glGetNamedBufferSubData(truncated_.id(), 0, sizeof(n), &n);

@@ -63,6 +63,8 @@ public:
     void trace_all(const LightSet& lights, int paths, StageTimer* timer = nullptr);
 
     std::vector<TexelEstimate> read_estimates() const;   // one per texel index (reads back)
+    // Replaces every texel's sums (4 floats each, the buffers' layout): the CPU engine's results.
+    void upload_sums(const std::vector<float>& sums, const std::vector<float>& moments);
     GLuint sums() const { return sum_.id(); }            // vec4 per texel: RGB sum, paths
     GLuint moments() const { return moments_.id(); }     // vec4: sum Y, sum Y^2, back, dropped
     GLuint texel_map() const { return texel_map_.id(); } // R32I lightmap-sized: texel index, -1 = none

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <thread>
 
 namespace lc {
 namespace {
@@ -14,7 +16,23 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
+bool software_gl() {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string r = renderer ? renderer : "";
+    return r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos ||
+           r.find("SWR") != std::string::npos || r.find("swrast") != std::string::npos;
+}
+
 }  // namespace
+
+const char* to_string(RefineEngine e) {
+    switch (e) {
+        case RefineEngine::Auto: return "auto";
+        case RefineEngine::Gpu: return "gpu";
+        case RefineEngine::Cpu: return "cpu";
+    }
+    return "?";
+}
 
 LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const RefineOptions& options)
     : resolution_(resolution),
@@ -43,11 +61,22 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     const float zero[4] = {0, 0, 0, 0};
     glClearTexImage(output_.id(), 0, GL_RGBA, GL_FLOAT, zero);
     glTextureStorage2D(visible_.id(), 1, GL_R8UI, resolution, resolution);
-    reset();
+    engine_ = options.engine == RefineEngine::Auto ? (software_gl() ? RefineEngine::Cpu : RefineEngine::Gpu) : options.engine;
+    if (engine_ == RefineEngine::Cpu) {
+        const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+        const int threads = options.cpu_threads > 0 ? options.cpu_threads : std::max(1, cores - 1);
+        cpu_ = std::make_unique<CpuRefineWorker>(scene, resolution, threads, options.tracer.max_bounces,
+                                                 options.tracer.roulette_from, options.tracer.seed);
+        if (cpu_->texel_count() != tracer_.texel_count()) throw std::logic_error("refinement: CPU and GPU texel sets differ");
+    }
+    log_info("refinement: ", to_string(engine_), " engine", engine_ == RefineEngine::Cpu ? cat(", ", cpu_->threads(), " threads") : "");
+    tracer_.reset();
 }
 
-void LightmapRefiner::reset() {
+void LightmapRefiner::reset(const LightSet& lights) {
     tracer_.reset();
+    if (cpu_) cpu_->reset(lights.lights());
+    cpu_paths_seen_ = 0;
     converged_ = false;
     floor_ = 0.0;
     vct_paths_ = options_.vct_paths;
@@ -108,6 +137,7 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
                            resolution_, 1);
         have_visible_ = true;
     }
+    if (cpu_) return refine_on_cpu(visible, visible_fresh);
     if (converged_ || tracer_.texel_count() == 0 || budget_paths == 0) {
         stats.converged = converged_;
         return stats;
@@ -154,6 +184,41 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
     ms_per_path_ = ms_per_path_ <= 0.0 ? per_path : 0.7 * ms_per_path_ + 0.3 * per_path;
     stats.paths = traced;
     paths_since_reset_ += traced;
+    stats.ms = elapsed_ms(start);
+    return stats;
+}
+
+RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
+    RefineStats stats;
+    const auto start = std::chrono::steady_clock::now();
+    cpu_->set_rule({options_.target_rel_se, floor_, options_.min_paths, options_.max_paths});
+    if (visible && visible_fresh) {
+        // The visible set per texel index, from the markmap.
+        std::vector<std::uint8_t> mark(std::size_t(resolution_) * resolution_);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glGetTextureImage(visible, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, GLsizei(mark.size()), mark.data());
+        std::vector<std::uint8_t> per_texel(tracer_.texel_count());
+        for (std::size_t i = 0; i < per_texel.size(); ++i) {
+            const glm::ivec2 t = tracer_.texel(i);
+            per_texel[i] = mark[std::size_t(t.y) * resolution_ + t.x] != 0;
+        }
+        cpu_->set_visible(std::move(per_texel));
+    }
+    // The worker's sums so far, into the buffers the resolve reads.
+    const bool was_converged = cpu_->converged();
+    if (cpu_->snapshot(cpu_sums_, cpu_moments_)) tracer_.upload_sums(cpu_sums_, cpu_moments_);
+    const std::uint64_t paths = cpu_->paths();
+    stats.paths = std::size_t(paths >= cpu_paths_seen_ ? paths - cpu_paths_seen_ : paths);
+    cpu_paths_seen_ = paths;
+    paths_since_reset_ = paths;
+    stats.open = cpu_->open_texels();
+    stats.visible_open = cpu_->visible_open_texels();
+    stats.closed = tracer_.texel_count() - std::min(stats.open, tracer_.texel_count());
+    if (was_converged && stats.paths == 0 && !converged_) {
+        converged_ = true;
+        log_info("refinement: converged after ", paths, " paths (", double(paths) / double(tracer_.texel_count()), " per texel)");
+    }
+    stats.converged = converged_;
     stats.ms = elapsed_ms(start);
     return stats;
 }

@@ -14,6 +14,7 @@
 #include "engine/scene.h"
 #include "engine/shader.h"
 #include "engine/stage_timer.h"
+#include "gi/cpu_refine_worker.h"
 #include "gi/dilation.h"
 #include "gi/gpu_path_tracer.h"
 #include "gi/texel_gbuffer.h"
@@ -24,7 +25,15 @@
 
 namespace lc {
 
+// Who traces the paths: compute shaders (gi/gpu_path_tracer.h), or Embree on
+// CPU threads in the background (gi/cpu_refine_worker.h); auto picks the CPU
+// when the GL is a software rasterizer (llvmpipe), where it is far faster.
+enum class RefineEngine { Auto, Gpu, Cpu };
+const char* to_string(RefineEngine e);
+
 struct RefineOptions {
+    RefineEngine engine = RefineEngine::Auto;
+    int cpu_threads = 0;           // CPU engine: worker threads (0 = all cores but one, at least one)
     double target_rel_se = 0.03;   // a texel stops when SE <= this x max(its luminance, floor)
     double floor_fraction = 0.01;  // the floor: this fraction of the lightmap's mean luminance
     int min_paths = 16;            // paths before a texel may stop (its SE needs a few)
@@ -70,8 +79,9 @@ public:
     // `scene` must be atlased for `resolution`; needs a current GL context.
     LightmapRefiner(const Scene& scene, int resolution, const RefineOptions& options = {});
 
-    // Forget every estimate (the lights changed): the next resolve publishes the cone tracer's lightmap.
-    void reset();
+    // Forget every estimate (the lights changed; `lights` is current): the next
+    // resolve publishes the cone tracer's lightmap.
+    void reset(const LightSet& lights);
     // Traces for about `budget_ms` of wall time. `visible` (R8UI markmap, 0 = none) is copied as
     // the visible set when `visible_fresh`; `lights` must be current.
     RefineStats refine(const LightSet& lights, double budget_ms, GLuint visible = 0, bool visible_fresh = false,
@@ -86,7 +96,9 @@ public:
                         StageTimer* timer = nullptr);
 
     GLuint output() const { return output_.id(); }   // RGBA16F, lightmap-sized
-    const GpuPathTracer& tracer() const { return tracer_; }
+    const GpuPathTracer& tracer() const { return tracer_; }   // the per-texel sums live in its buffers either way
+    RefineEngine engine() const { return engine_; }           // Gpu or Cpu (never Auto)
+    int cpu_threads() const { return cpu_ ? cpu_->threads() : 0; }
     const RefineOptions& options() const { return options_; }
     bool converged() const { return converged_; }
     double vct_paths() const { return vct_paths_; }   // the blend's current figure
@@ -99,12 +111,17 @@ public:
 
 private:
     void measure_vct_error(GLuint vct);
+    RefineStats refine_on_cpu(GLuint visible, bool visible_fresh);
     void set_state_uniforms(const Program& program) const;   // shaders/gi/refine_state.glsl
     std::array<std::uint32_t, 4> list_open(GLuint visible, bool visible_fresh, StageTimer* timer);
 
     int resolution_;
     RefineOptions options_;
     GpuPathTracer tracer_;
+    RefineEngine engine_ = RefineEngine::Gpu;
+    std::unique_ptr<CpuRefineWorker> cpu_;
+    std::uint64_t cpu_paths_seen_ = 0;
+    std::vector<float> cpu_sums_, cpu_moments_;
     Program list_program_, resolve_program_;
     Buffer work_, counts_, changed_;
     Texture output_, visible_;

@@ -962,6 +962,67 @@ std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int reso
                            [&] { return PathTracer(rays, emitters, no_lights, options, eps); });
 }
 
+// The scene part is shared by samplers that differ in their lights only.
+struct TexelPathSampler::Impl {
+    struct Geometry {
+        Geometry(const Scene& scene, int resolution)
+            : texels(reference_texels(scene, resolution)), rays(scene), emitters(scene, rays), eps(ray_epsilon_impl(scene)) {
+            for (const ReferenceTexel& t : texels) origins.push_back(sample_origin_impl(scene, t, eps));
+        }
+        std::vector<ReferenceTexel> texels;
+        RayScene rays;
+        EmitterSet emitters;
+        float eps;
+        std::vector<glm::vec3> origins;
+    };
+    std::shared_ptr<const Geometry> geometry;
+    std::vector<PunctualLight> lights;
+    ReferenceOptions options;
+};
+
+TexelPathSampler::TexelPathSampler(const Scene& scene, int resolution, int max_bounces, int roulette_from, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>()) {
+    impl_->options.max_bounces = max_bounces;
+    impl_->options.roulette_from = roulette_from;
+    impl_->options.seed = seed;
+    check_options(impl_->options);
+    impl_->geometry = std::make_shared<const Impl::Geometry>(scene, resolution);
+    for (const Light& l : scene.lights) impl_->lights.push_back(prepare_light(l));
+}
+
+TexelPathSampler::TexelPathSampler(const TexelPathSampler& other, const std::vector<Light>& lights)
+    : impl_(std::make_unique<Impl>()) {
+    impl_->geometry = other.impl_->geometry;
+    impl_->options = other.impl_->options;
+    for (const Light& l : lights) impl_->lights.push_back(prepare_light(l));
+}
+
+TexelPathSampler::~TexelPathSampler() = default;
+std::size_t TexelPathSampler::texel_count() const { return impl_->geometry->texels.size(); }
+const ReferenceTexel& TexelPathSampler::texel(std::size_t i) const { return impl_->geometry->texels[i]; }
+
+void TexelPathSampler::add_paths(std::size_t i, int paths, Sums& s) const {
+    const Impl::Geometry& g = *impl_->geometry;
+    PathTracer tracer(g.rays, g.emitters, impl_->lights, impl_->options, g.eps);
+    const ReferenceTexel& t = g.texels[i];
+    const auto done = static_cast<std::uint64_t>(s.paths + s.dropped);
+    Rng rng(mix64(impl_->options.seed), mix64((std::uint64_t(i) << 24) ^ done));
+    for (int k = 0; k < paths; ++k) {
+        const PathResult r = tracer.trace(g.origins[i], t.normal, cosine_direction(t.normal, rng), rng);
+        const glm::vec3 L = r.radiance;
+        if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
+            s.dropped += 1.0f;
+            continue;
+        }
+        const float y = luminance(L);
+        s.rgb += L;
+        s.paths += 1.0f;
+        s.sum_y += y;
+        s.sum_y2 += y * y;
+        s.back += r.first_hit_back ? 1.0f : 0.0f;
+    }
+}
+
 struct InsideTest::Rays {
     explicit Rays(const Scene& scene) : scene(scene) {}
     RayScene scene;

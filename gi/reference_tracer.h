@@ -108,6 +108,35 @@ std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution)
 float reference_ray_epsilon(const Scene& scene);
 glm::vec3 reference_path_origin(const Scene& scene, const ReferenceTexel& texel, float epsilon);
 
+// Paths for single texels on demand, with the reference's estimator: the
+// progressive refinement's engine on machines whose GL is a software
+// rasterizer (there Embree is far faster than compute shaders). Texel i is
+// reference_texels(scene, resolution)[i], the GPU path tracer's order too.
+class TexelPathSampler {
+public:
+    struct Sums {
+        glm::vec3 rgb{0.0f};
+        float paths = 0.0f;           // finite paths
+        float sum_y = 0.0f, sum_y2 = 0.0f;
+        float back = 0.0f;            // first hits on back faces
+        float dropped = 0.0f;         // non-finite paths
+    };
+    TexelPathSampler(const Scene& scene, int resolution, int max_bounces = 16, int roulette_from = 3,
+                     std::uint64_t seed = 1);
+    // The same scene (shared, not rebuilt) with other punctual lights.
+    TexelPathSampler(const TexelPathSampler& other, const std::vector<Light>& lights);
+    ~TexelPathSampler();
+    std::size_t texel_count() const;
+    const ReferenceTexel& texel(std::size_t i) const;
+    // `paths` more paths of texel i into `sums`; path k of a texel always uses
+    // the same random stream. Safe from several threads for distinct `sums`.
+    void add_paths(std::size_t i, int paths, Sums& sums) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
 // Traces the reference lightmap. The scene must be atlased (Mesh::uv1);
 // throws std::runtime_error on bad options, a scene without uv1, or an
 // Embree error.

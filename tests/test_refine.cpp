@@ -10,7 +10,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <iostream>
 
 using namespace lc;
@@ -25,8 +27,9 @@ std::unique_ptr<test::BakedScene> cornell() {
     return test::bake_scene(make_builtin_scene("cornell"), test::bake_options(kLightmap, 32, glm::vec3(0.0f, 1.0f, 3.0f)));
 }
 
-RefineOptions quick_options() {
+RefineOptions quick_options(RefineEngine engine = RefineEngine::Gpu) {
     RefineOptions o;
+    o.engine = engine;
     o.target_rel_se = 0.1;   // converges in seconds at 32^2 on llvmpipe
     o.min_paths = 16;
     o.max_paths = 4096;
@@ -196,7 +199,7 @@ TEST_CASE("refinement: after a reset the cone-traced value shows at once; refine
     b->scene.lights[0].intensity *= 3.0f;
     b->lights->update(*b->gpu, b->scene.lights);
     b->baker->bake();
-    r.reset();
+    r.reset(*b->lights);
     CHECK_FALSE(r.converged());
     CHECK(r.paths_since_reset() == 0);
     r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
@@ -244,4 +247,45 @@ TEST_CASE("refinement in the server: refines, resets on a light edit, and sends 
     CHECK(server.refiner()->paths_since_reset() == server.last_refine().paths);
     std::cout << "refinement in the server: converged in " << frames << " frames (" << paths
               << " paths); after a light edit the frame traced " << server.last_refine().paths << " paths\n";
+}
+
+TEST_CASE("refinement, CPU engine: background Embree paths converge, publish, stop and reset", "[refine]") {
+    auto b = cornell();
+    RefineOptions o = quick_options(RefineEngine::Cpu);
+    o.cpu_threads = 2;
+    LightmapRefiner r(b->scene, kLightmap, o);
+    REQUIRE(r.engine() == RefineEngine::Cpu);
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    const auto start = std::chrono::steady_clock::now();
+    while (!r.refine(*b->lights, 10.0).converged &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    REQUIRE(r.converged());
+    CHECK(r.refine(*b->lights, 10.0).paths == 0);
+    // The same stop rule as the GPU engine: every texel met it.
+    for (const TexelEstimate& e : r.tracer().read_estimates())
+        CHECK((e.buried() || e.paths >= 4096.0f ||
+               (e.paths >= 16.0f && e.std_error() <= 0.1 * std::max<double>(e.luminance(), r.luminance_floor()) * 1.0001)));
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+    ReferenceOptions ro;
+    ro.lightmap = kLightmap;
+    ro.spp = 1024;
+    ro.seed = 9;
+    const ReferenceResult ref = trace_reference(b->scene, ro);
+    const FloatImage out = b->baker->read_texture(r.output());
+    double sum_ref = 0.0, sum_out = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) {
+        const glm::ivec2 t = r.tracer().texel(i);
+        if (!ref.valid[std::size_t(t.y) * kLightmap + t.x]) continue;
+        sum_ref += luminance(ref.lightmap.at(t.x, t.y));
+        sum_out += luminance(out.at(t.x, t.y));
+        ++n;
+    }
+    std::cout << "refinement, CPU engine: " << r.paths_since_reset() << " paths, mean ratio " << sum_out / sum_ref << "\n";
+    CHECK(sum_out / sum_ref == Approx(1.0).epsilon(3.0 * 0.1 / std::sqrt(double(n)) + 0.005));
+    // A reset forgets the worker's sums too.
+    r.reset(*b->lights);
+    r.refine(*b->lights, 10.0);
+    CHECK_FALSE(r.converged());
 }

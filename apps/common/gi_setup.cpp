@@ -48,6 +48,10 @@ void add_refine_options(ArgParser& args) {
                 "refinement: a texel stops when the standard error of its path-traced luminance is at most\n"
                 "X x max(its luminance, 1 % of the mean)", "0.03")
         .option("--refine-min-paths", "N", "refinement: paths a texel takes before it may stop", "16")
+        .option("--refine-engine", "auto|gpu|cpu",
+                "refinement: who traces the paths: compute shaders on the GL device (gpu), or Embree on CPU\n"
+                "threads in the background (cpu); auto = cpu when the GL is a software rasterizer (llvmpipe)", "auto")
+        .option("--refine-threads", "N", "refinement, cpu engine: worker threads (0 = all cores but one)", "0")
         .option("--refine-blend", "on|off",
                 "refinement: publish the inverse-variance blend of the cone-traced and path-traced values\n"
                 "(off: the path-traced mean alone, noisy at first; for comparisons)", "on");
@@ -58,6 +62,12 @@ RefineOptions refine_options_from_args(const ArgParser& args) {
     o.target_rel_se = parse_float("--refine-target-se", args.require("--refine-target-se"));
     if (!(o.target_rel_se > 0.0 && o.target_rel_se < 10.0)) throw UsageError("--refine-target-se must be in (0, 10)");
     o.min_paths = parse_int("--refine-min-paths", args.require("--refine-min-paths"), 2, 1 << 16);
+    const std::string engine = args.require("--refine-engine");
+    if (engine == "auto") o.engine = RefineEngine::Auto;
+    else if (engine == "gpu") o.engine = RefineEngine::Gpu;
+    else if (engine == "cpu") o.engine = RefineEngine::Cpu;
+    else throw UsageError("--refine-engine must be auto, gpu or cpu");
+    o.cpu_threads = parse_int("--refine-threads", args.require("--refine-threads"), 0, 1024);
     const std::string blend = args.require("--refine-blend");
     if (blend != "on" && blend != "off") throw UsageError("--refine-blend must be on or off");
     o.blend = blend == "on";

@@ -273,7 +273,7 @@ void RenderServer::frame() {
     double resolve_ms = 0.0;
     if (refiner_) {
         StageTimer timer;
-        if (plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full) refiner_->reset();
+        if (plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full) refiner_->reset(lights_);
         // Only the frame's spare time: what the period leaves after this
         // frame's cone tracing and the publishing of a refined frame.
         const double period_ms = 1000.0 / options_.fps;
@@ -527,7 +527,8 @@ nlohmann::json RenderServer::refine_status() const {
             {"last_frame_paths", last_refine_.paths},
             {"last_frame_resolved_texels", last_resolved_},
             {"vct_relative_error", refiner_->vct_rel_error()},
-            {"budget_ms", options_.refine_ms}};
+            {"budget_ms", options_.refine_ms},
+            {"engine", to_string(refiner_->engine())}};
 }
 
 std::string RenderServer::status_json() const {

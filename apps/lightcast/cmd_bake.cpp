@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <thread>
 #include <fstream>
 
 namespace lc {
@@ -180,6 +181,8 @@ int run_bake(int argc, char** argv) {
     nlohmann::json refine_report;
     if (refine_seconds > 0.0) {
         RefineOptions ro = refine_options_from_args(args);
+        // Nothing else runs here: the CPU engine may take every core.
+        if (ro.cpu_threads == 0) ro.cpu_threads = int(std::max(1u, std::thread::hardware_concurrency()));
         LightmapRefiner refiner(scene, bake.lightmap, ro);
         const auto start = std::chrono::steady_clock::now();
         const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -190,7 +193,11 @@ int run_bake(int argc, char** argv) {
             rs = refiner.refine(lights, std::min(250.0, 1000.0 * (refine_seconds - seconds())));
             if (rs.converged) break;
             refine_progress("trace", float(seconds() / refine_seconds));
+            if (refiner.engine() == RefineEngine::Cpu)   // the worker traces in the background
+                std::this_thread::sleep_for(std::chrono::milliseconds(
+                    static_cast<long long>(std::clamp(1000.0 * (refine_seconds - seconds()), 0.0, 100.0))));
         }
+        if (refiner.engine() == RefineEngine::Cpu) rs = refiner.refine(lights, 1.0);   // its last sums
         refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {});
         lightmap = baker.read_texture(refiner.output());
         const double texels = double(std::max<std::size_t>(refiner.tracer().texel_count(), 1));
@@ -202,8 +209,11 @@ int run_bake(int argc, char** argv) {
                          {"paths_per_second", double(refiner.paths_since_reset()) / std::max(seconds(), 1e-9)},
                          {"vct_relative_error_measured", refiner.vct_rel_error()},
                          {"vct_worth_paths", refiner.vct_paths()},
-                         {"target_rel_se", ro.target_rel_se}};
-        std::printf("refined for %.1f s: %.1f paths per texel (%.2f M paths/s), %s\n", seconds(),
+                         {"target_rel_se", ro.target_rel_se},
+                         {"engine", to_string(refiner.engine())},
+                         {"cpu_threads", refiner.cpu_threads()}};
+        std::printf("refined for %.1f s (%s engine): %.1f paths per texel (%.2f M paths/s), %s\n", seconds(),
+                    to_string(refiner.engine()),
                     double(refiner.paths_since_reset()) / texels, double(refiner.paths_since_reset()) / seconds() * 1e-6,
                     refiner.converged() ? "converged" : cat(rs.open, " texels still open").c_str());
     }

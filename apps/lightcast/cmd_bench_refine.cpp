@@ -250,6 +250,9 @@ int run_bench_refine(int argc, char** argv) {
         {"wall_seconds", refine_wall},
         {"converged", converged},
         {"paths_per_texel", paths_per_texel},
+        {"engine", to_string(refiner.engine())},
+        {"cpu_threads", refiner.cpu_threads()},
+        {"paths_per_second_wall", double(refiner.paths_since_reset()) / std::max(refine_wall, 1e-9)},
         {"gpu_paths_per_second", gpu_paths_per_s},
         {"embree_paths_per_second", embree_paths_per_s},
         {"embree_threads", reference.stats.threads},
@@ -288,9 +291,9 @@ int run_bench_refine(int argc, char** argv) {
     LinePlot rate_plot{"stream bitrate during refinement", "wall time (s)", "kbit/s", {kbps}, false};
     write_line_plot(rate_plot, out / "refine_kbps.svg");
     write_line_plot_png(rate_plot, out / "refine_kbps.png");
-    std::printf("refinement of %s at %d^2 for %.1f s: relative RMSE %.3f -> %.3f (cone tracer %.3f), %.1f paths per texel,\n"
-                "GPU tracer %.3f M paths/s, Embree %.3f M paths/s (%d threads); wrote %s\n",
-                scene.source.c_str(), bake.lightmap, refine_wall, curve.empty() ? 0.0 : curve.front().relative_rmse,
+    std::printf("refinement (%s engine) of %s at %d^2 for %.1f s: relative RMSE %.3f -> %.3f (cone tracer %.3f), %.1f paths per texel,\n"
+                "GPU tracer %.3f M paths/s (while tracing), Embree reference %.3f M paths/s (%d threads); wrote %s\n",
+                to_string(refiner.engine()), scene.source.c_str(), bake.lightmap, refine_wall, curve.empty() ? 0.0 : curve.front().relative_rmse,
                 curve.empty() ? 0.0 : curve.back().relative_rmse, curve.empty() ? 0.0 : curve.back().vct_relative_rmse,
                 paths_per_texel, gpu_paths_per_s * 1e-6, embree_paths_per_s * 1e-6,
                 reference.stats.threads, (out / "results.json").string().c_str());
