@@ -1007,8 +1007,18 @@ void TexelPathSampler::add_paths(std::size_t i, int paths, Sums& s) const {
     const ReferenceTexel& t = g.texels[i];
     const auto done = static_cast<std::uint64_t>(s.paths + s.dropped);
     Rng rng(mix64(impl_->options.seed), mix64((std::uint64_t(i) << 24) ^ done));
+    // First directions: path k of a texel takes point k of the R2 sequence
+    // (Roberts 2018), shifted by a per-texel random rotation: every path is
+    // still uniform on the square (unbiased), and a texel's paths so far
+    // cover it evenly, as the reference's stratified batches do (lower
+    // variance; the per-path variance then overstates the SE a little).
+    Rng shift(mix64(impl_->options.seed ^ 0x5eedULL), mix64(std::uint64_t(i)));
+    const double r0 = shift.uniform(), r1 = shift.uniform();
     for (int k = 0; k < paths; ++k) {
-        const PathResult r = tracer.trace(g.origins[i], t.normal, cosine_direction(t.normal, rng), rng);
+        const double n = double(done + std::uint64_t(k));
+        const float u1 = float(std::fmod(r0 + n * 0.7548776662466927, 1.0));
+        const float u2 = float(std::fmod(r1 + n * 0.5698402909980532, 1.0));
+        const PathResult r = tracer.trace(g.origins[i], t.normal, cosine_direction(t.normal, u1, u2), rng);
         const glm::vec3 L = r.radiance;
         if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
             s.dropped += 1.0f;

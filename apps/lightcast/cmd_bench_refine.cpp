@@ -209,14 +209,21 @@ int run_bench_refine(int argc, char** argv) {
     if (walk_s > 0.0) {
         std::vector<Light> again = full;
         for (Light& l : again) l.intensity *= 0.9f;
-        server.set_lights(again);
-        server.frame();
-            const WalkTimes on = camera_walk(server, camera, fps, walk_s, aspect);
+        // Until the light change's cone tracing (fill, bounce feedback) is done:
+        // the walk measures camera-only frames while refinement runs.
+        const auto settle = [&](RenderServer& s) {
+            s.set_lights(again);
+            for (int i = 0; i < 400; ++i) {
+                s.frame();
+                if (i > 0 && s.last_frame().strategy == Strategy::Idle) break;
+            }
+        };
+        settle(server);
+        const WalkTimes on = camera_walk(server, camera, fps, walk_s, aspect);
         RenderServerOptions off_options = o;
         off_options.refine = false;
         RenderServer plain(scene, off_options);
-        plain.set_lights(again);   // the same light change before the same walk
-        plain.frame();
+        settle(plain);   // the same light change before the same walk
         const WalkTimes off = camera_walk(plain, camera, fps, walk_s, aspect);
         const double period_ms = 1000.0 / fps;
         walk = {{"seconds", walk_s},
