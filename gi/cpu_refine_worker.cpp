@@ -10,9 +10,9 @@ namespace {
 bool closed(const TexelPathSampler::Sums& s, const CpuRefineRule& r) {
     const double n = s.paths;
     if (n < r.min_paths) return false;
-    if (2.0 * s.back > n + s.dropped || n >= r.max_paths) return true;
+    if ((2.0 * s.back > n + s.dropped && n >= 4.0 * r.min_paths) || n >= r.max_paths) return true;
     const double mean = s.sum_y / n;
-    const double var = std::max(0.0, (double(s.sum_y2) - n * mean * mean) / (n - 1.0));
+    const double var = std::max({0.0, (double(s.sum_y2) - n * mean * mean) / (n - 1.0), r.floor * r.floor});
     return std::sqrt(var / n) <= r.target_rel_se * std::max(mean, r.floor);
 }
 

@@ -45,6 +45,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
       changed_(Buffer::create()),
       output_(Texture::create(GL_TEXTURE_2D)),
       visible_(Texture::create(GL_TEXTURE_2D)),
+      replace_(Texture::create(GL_TEXTURE_2D)),
       dilation_(resolution),
       vct_paths_(options.vct_paths) {
     if (!(options.target_rel_se > 0.0) || options.min_paths < 2 || options.max_paths < options.min_paths ||
@@ -61,6 +62,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     const float zero[4] = {0, 0, 0, 0};
     glClearTexImage(output_.id(), 0, GL_RGBA, GL_FLOAT, zero);
     glTextureStorage2D(visible_.id(), 1, GL_R8UI, resolution, resolution);
+    glTextureStorage2D(replace_.id(), 1, GL_R8, resolution, resolution);
     engine_ = options.engine == RefineEngine::Auto ? (software_gl() ? RefineEngine::Cpu : RefineEngine::Gpu) : options.engine;
     if (engine_ == RefineEngine::Cpu) {
         const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -137,7 +139,9 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
                            resolution_, 1);
         have_visible_ = true;
     }
-    if (cpu_) return refine_on_cpu(visible, visible_fresh);
+    // The CPU engine traces in the background; a frame without spare time
+    // only skips publishing its sums.
+    if (cpu_) return budget_paths > 0 ? refine_on_cpu(visible, visible_fresh) : stats;
     if (converged_ || tracer_.texel_count() == 0 || budget_paths == 0) {
         stats.converged = converged_;
         return stats;
@@ -280,6 +284,8 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     glBindImageTexture(0, tracer_.texel_map(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32I);
     glBindImageTexture(1, vct, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA16F);
     glBindImageTexture(2, output_.id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
+    glBindImageTexture(3, buried, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8);
+    glBindImageTexture(4, replace_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, changed_.id());
@@ -288,7 +294,7 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     glGetNamedBufferSubData(changed_.id(), 0, sizeof(changed), &changed);
     }
-    if (changed) dilation_.run(tsg, buried, output_.id(), options_.dilate, timer);
+    if (changed) dilation_.run(tsg, replace_.id(), output_.id(), options_.dilate, timer);
     return changed;
 }
 
@@ -315,7 +321,8 @@ RefineSummary LightmapRefiner::summarize() const {
             continue;
         }
         const double y = e.paths > 0.0f ? e.luminance() : ybar, se = e.std_error(), n = e.paths;
-        const bool closed = n >= options_.min_paths && (n >= options_.max_paths || se <= options_.target_rel_se * std::max(y, floor_));
+        const double se_rule = n >= 2.0 ? std::max(double(se), floor_ / std::sqrt(n)) : 0.0;   // refine_state.glsl's rule
+        const bool closed = n >= options_.min_paths && (n >= options_.max_paths || se_rule <= options_.target_rel_se * std::max(y, floor_));
         r.open += !closed;
         if (n >= 2.0) {
             rel += se / std::max(y, std::max(floor_, 1e-30));

@@ -97,6 +97,7 @@ public:
 
     GLuint output() const { return output_.id(); }   // RGBA16F, lightmap-sized
     const GpuPathTracer& tracer() const { return tracer_; }   // the per-texel sums live in its buffers either way
+    GpuPathTracer& tracer_for_tests() { return tracer_; }
     RefineEngine engine() const { return engine_; }           // Gpu or Cpu (never Auto)
     int cpu_threads() const { return cpu_ ? cpu_->threads() : 0; }
     const RefineOptions& options() const { return options_; }
@@ -124,7 +125,7 @@ private:
     std::vector<float> cpu_sums_, cpu_moments_;
     Program list_program_, resolve_program_;
     Buffer work_, counts_, changed_;
-    Texture output_, visible_;
+    Texture output_, visible_, replace_;   // replace_: R8, the texels dilation fills
     Dilation dilation_;
     bool have_visible_ = false, converged_ = false;
     double floor_ = 0.0;

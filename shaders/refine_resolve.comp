@@ -25,6 +25,11 @@ layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
 layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
 layout(rgba16f, binding = 1) uniform readonly image2D u_vct;
 layout(rgba16f, binding = 2) uniform image2D u_out;
+// Which texels dilation replaces: the cone tracer's buried ones that have no
+// path-traced value (a refined texel keeps its own, even where every cone
+// started inside geometry: the paths know better).
+layout(r8, binding = 3) uniform readonly image2D u_vct_buried;
+layout(r8, binding = 4) uniform writeonly image2D u_replace;
 
 uniform int u_resolution;
 uniform float u_vct_paths;
@@ -44,17 +49,25 @@ void main() {
     if (texelFetch(u_tsg_position, t, 0).w <= 0.0) return;   // padding: dilation fills it
     vec4 vct = imageLoad(u_vct, t);
     vec4 value = vct;
+    bool refined = false;
     int i = imageLoad(u_texel_map, t).r;
     if (i >= 0) {
         vec4 sum = lc_sum[i];
         vec4 mom = lc_moments[i];
         float n = sum.w;
-        if (n > 0.0 && !lc_refine_buried(sum, mom)) {
+        // A texel both tracers call buried is left to dilation; one only the
+        // paths call buried (near the rule's edge: on Sponza such texels
+        // showed the cone tracer's 0.12 where the reference has 0) keeps
+        // its path-traced value.
+        bool vct_buried = imageLoad(u_vct_buried, t).r > 0.5;
+        if (n > 0.0 && !(lc_refine_buried(sum, mom) && vct_buried)) {
             bool closed = lc_refine_closed(sum, mom);
             float weight = u_blend != 0 && !closed ? n / (n + u_vct_paths) : 1.0;
             value.rgb = mix(vct.rgb, sum.rgb / n, weight);
+            refined = true;
         }
     }
+    imageStore(u_replace, t, vec4(!refined && imageLoad(u_vct_buried, t).r > 0.5 ? 1.0 : 0.0));
     if (any(isnan(value))) value = vct;
     value = clamp(value, vec4(0.0), vec4(65000.0));
     // What the RGBA16F texel will hold, so an unchanged value compares equal.

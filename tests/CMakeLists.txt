@@ -75,6 +75,19 @@ foreach(mode vrlm cloud-baking)
            --lightmap 64 --voxels 32 --client-size 64x36 --fill-rows 16 --out ${CLI_OUT}/session-${mode})
 endforeach()
 cli_test(serve.help ok "--scene.*--port.*--token" ${LC} serve --help)
+# Progressive refinement (docs/refinement.md): a bake with both engines, the
+# benchmark's curve on a small lightmap, and bad flags.
+foreach(engine gpu cpu)
+  cli_test(bake.refine-${engine} ok "refined for [0-9.]+ s .${engine} engine.: [0-9.]+ paths per texel.*wrote .*refined-${engine}.exr"
+           ${LC} bake --lightmap 32 --voxels 16 --refine-seconds 1 --refine-engine ${engine}
+           --out ${CLI_OUT}/refined-${engine}.exr --stats ${CLI_OUT}/refined-${engine}.json)
+endforeach()
+cli_test(bench.refine ok "refinement .cpu engine. of builtin:cornell at 32.2.*relative RMSE .*results.json"
+         ${LC} bench refine --lightmap 32 --voxels 16 --seconds 2 --walk-seconds 1 --refine-engine cpu --spp 32
+         --target-rel-se 0 --no-reference-cache --out ${CLI_OUT}/bench-refine)
+cli_test(bench.refine.help ok "--seconds.*--refine-ms.*--walk-seconds" ${LC} bench refine --help)
+cli_test(error.refine-engine fail "--refine-engine must be auto, gpu or cpu" ${LC} bake --refine-seconds 1 --refine-engine fpga --out ${CLI_OUT}/x.exr)
+cli_test(error.refine-ms fail "--refine-ms must be in" ${LC} serve --refine on --refine-ms 0)
 cli_test(session.help ok "--script.*--mode" ${LC} session --help)
 cli_test(bench.help ok "--move-frames.*--share-frames" ${LC} bench vrlm --help)
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"

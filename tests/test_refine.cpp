@@ -76,8 +76,11 @@ TEST_CASE("refinement: texels stop at their target error and a converged lightma
     mean /= double(est.size());
     float fewest = 1e30f, most = 0.0f;
     for (const TexelEstimate& e : est) {
-        const bool met = e.paths >= 16.0f && e.std_error() <= 0.1 * std::max<double>(e.luminance(), 0.01 * mean) * 1.0001;
-        CHECK((met || e.buried() || e.paths >= 4096.0f));
+        // The rule: SE (the per-path spread at least the floor) within 0.1 x max(Y, floor).
+        const double floor = r.luminance_floor();
+        const double se = std::max<double>(e.std_error(), floor / std::sqrt(std::max(e.paths, 1.0f)));
+        const bool met = e.paths >= 16.0f && se <= 0.1 * std::max<double>(e.luminance(), floor) * 1.0001;
+        CHECK((met || (e.buried() && e.paths >= 64.0f) || e.paths >= 4096.0f));
         if (!e.buried()) {
             fewest = std::min(fewest, e.paths);
             most = std::max(most, e.paths);
@@ -264,8 +267,9 @@ TEST_CASE("refinement, CPU engine: background Embree paths converge, publish, st
     CHECK(r.refine(*b->lights, 10.0).paths == 0);
     // The same stop rule as the GPU engine: every texel met it.
     for (const TexelEstimate& e : r.tracer().read_estimates())
-        CHECK((e.buried() || e.paths >= 4096.0f ||
-               (e.paths >= 16.0f && e.std_error() <= 0.1 * std::max<double>(e.luminance(), r.luminance_floor()) * 1.0001)));
+        CHECK(((e.buried() && e.paths >= 64.0f) || e.paths >= 4096.0f ||
+               (e.paths >= 16.0f && std::max<double>(e.std_error(), r.luminance_floor() / std::sqrt(e.paths)) <=
+                                        0.1 * std::max<double>(e.luminance(), r.luminance_floor()) * 1.0001)));
     r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
     ReferenceOptions ro;
     ro.lightmap = kLightmap;
@@ -288,4 +292,23 @@ TEST_CASE("refinement, CPU engine: background Embree paths converge, publish, st
     r.reset(*b->lights);
     r.refine(*b->lights, 10.0);
     CHECK_FALSE(r.converged());
+}
+
+TEST_CASE("refinement: a texel whose paths all found nothing stays open until the floor says enough", "[refine]") {
+    auto b = cornell();
+    LightmapRefiner r(b->scene, kLightmap, quick_options());
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});   // sets the floor
+    REQUIRE(r.luminance_floor() > 0.0);
+    const std::size_t n = r.tracer().texel_count();
+    const auto all_dark = [&](float paths) {
+        std::vector<float> sums(4 * n, 0.0f), moments(4 * n, 0.0f);
+        for (std::size_t i = 0; i < n; ++i) sums[4 * i + 3] = paths;
+        r.tracer_for_tests().upload_sums(sums, moments);
+    };
+    // 16 paths of zero: a sample variance of 0 is no evidence; the texel stays open.
+    all_dark(16.0f);
+    CHECK(r.refine_paths(*b->lights, 1).open == n);
+    // 1 / 0.1^2 = 100 paths of zero: within the target relative to the floor.
+    all_dark(101.0f);
+    CHECK(r.refine_paths(*b->lights, 1).converged);
 }

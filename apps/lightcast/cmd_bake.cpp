@@ -160,6 +160,9 @@ int run_bake(int argc, char** argv) {
     BakeOptions bake = bake_options_from_args(args);
     const float exposure = parse_float("--exposure", args.require("--exposure"));
     if (args.has("--reference")) return run_reference_bake(args, out, bake.lightmap, exposure);
+    const double refine_seconds = parse_float("--refine-seconds", args.require("--refine-seconds"));
+    if (!(refine_seconds >= 0.0 && refine_seconds <= 1e6)) throw UsageError("--refine-seconds must be in [0, 1e6]");
+    RefineOptions ro = refine_options_from_args(args);   // checked before the bake, not after it
 
     Scene scene = load_scene_from_args(args);
     const Camera camera = camera_from_args(args, scene);
@@ -175,12 +178,9 @@ int run_bake(int argc, char** argv) {
     LightmapBaker baker(gpu_scene, lights, bake);
     ProgressReporter progress("bake");
     const BakeStats stats = baker.bake([&](const std::string& stage, float done) { progress(stage, done); });
-    const double refine_seconds = parse_float("--refine-seconds", args.require("--refine-seconds"));
-    if (!(refine_seconds >= 0.0 && refine_seconds <= 1e6)) throw UsageError("--refine-seconds must be in [0, 1e6]");
     FloatImage lightmap = baker.read_lightmap();
     nlohmann::json refine_report;
     if (refine_seconds > 0.0) {
-        RefineOptions ro = refine_options_from_args(args);
         // Nothing else runs here: the CPU engine may take every core.
         if (ro.cpu_threads == 0) ro.cpu_threads = int(std::max(1u, std::thread::hardware_concurrency()));
         LightmapRefiner refiner(scene, bake.lightmap, ro);

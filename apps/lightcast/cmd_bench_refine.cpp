@@ -122,6 +122,7 @@ int run_bench_refine(int argc, char** argv) {
     ref_options.target_rel_se = parse_float("--target-rel-se", args.require("--target-rel-se"));
     if (ref_options.target_rel_se > 0.0) ref_options.max_spp = parse_int("--max-spp", args.require("--max-spp"), ref_options.spp, 1 << 24);
     const auto cache_dir = reference_cache_dir(args.has("--no-reference-cache"), args.get("--reference-cache"));
+    const RefineOptions refine_options = refine_options_from_args(args);
     const std::filesystem::path out = args.require("--out");
     std::filesystem::create_directories(out);
 
@@ -142,7 +143,7 @@ int run_bench_refine(int argc, char** argv) {
     o.fps = fps;
     o.refine = true;
     o.refine_ms = refine_ms;
-    o.refine_options = refine_options_from_args(args);
+    o.refine_options = refine_options;
     o.codec.fps = static_cast<int>(std::lround(fps));
     RenderServer server(dimmed, o);
     LightmapEncoder encoder(bake.lightmap, o.codec, server.options().curve);

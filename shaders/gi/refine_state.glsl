@@ -15,9 +15,15 @@ bool lc_refine_buried(vec4 sum, vec4 mom) { return 2.0 * mom.z > sum.w + mom.w; 
 bool lc_refine_closed(vec4 sum, vec4 mom) {
     float n = sum.w;
     if (n < u_min_paths) return false;
-    if (lc_refine_buried(sum, mom) || n >= u_max_paths) return true;
+    // Buried (inside geometry) is decided on 4x the minimum: a texel near
+    // half its first hits on back faces flips between the two on few paths.
+    if ((lc_refine_buried(sum, mom) && n >= 4.0 * u_min_paths) || n >= u_max_paths) return true;
     float mean = mom.x / n;
-    float var = max(0.0, (mom.y - n * mean * mean) / (n - 1.0));
+    // The per-path spread counts as at least the floor: a texel whose few
+    // paths all found nothing has a sample variance of 0, which is no
+    // evidence (on Sponza 2162 texels closed at 0 after 16 paths, the
+    // reference has 0.0017 there). Dark texels so take 1 / target^2 paths.
+    float var = max(max(0.0, (mom.y - n * mean * mean) / (n - 1.0)), u_floor * u_floor);
     return sqrt(var / n) <= u_target_rel_se * max(mean, u_floor);
 }
 
