@@ -275,4 +275,12 @@ void check_gl_capabilities(const GlInfo& i) {
                                      ") lacks what lightcast needs:", missing));
 }
 
+bool software_gl_renderer() {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string name = renderer ? renderer : "";
+    for (const char* software : {"llvmpipe", "softpipe", "swrast", "SwiftShader"})
+        if (name.find(software) != std::string::npos) return true;
+    return false;
+}
+
 }  // namespace lc

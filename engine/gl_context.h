@@ -68,4 +68,8 @@ private:
 // Throws std::runtime_error listing every capability below the engine's needs.
 void check_gl_capabilities(const GlInfo& info);
 
+// Whether the current context's renderer is a software rasterizer (llvmpipe,
+// softpipe, swrast, SwiftShader): the "GPU" is then the CPU.
+bool software_gl_renderer();
+
 }  // namespace lc

@@ -1,16 +1,13 @@
 #include "engine/stage_timer.h"
 
+#include "engine/gl_context.h"
+
 #include <stdexcept>
 #include <string>
 
 namespace lc {
 
-StageTimer::StageTimer() {
-    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    const std::string name = renderer ? renderer : "";
-    software_ = name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
-                name.find("SwiftShader") != std::string::npos;
-}
+StageTimer::StageTimer() : software_(software_gl_renderer()) {}
 
 StageTimer::~StageTimer() {
     for (const Pending& p : pending_) {

@@ -1,5 +1,6 @@
 #include "gi/lightmap_refiner.h"
 
+#include "engine/gl_context.h"
 #include "engine/log.h"
 
 #include <algorithm>
@@ -14,13 +15,6 @@ double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722
 
 double elapsed_ms(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
-}
-
-bool software_gl() {
-    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    const std::string r = renderer ? renderer : "";
-    return r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos ||
-           r.find("SWR") != std::string::npos || r.find("swrast") != std::string::npos;
 }
 
 }  // namespace
@@ -63,7 +57,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     glClearTexImage(output_.id(), 0, GL_RGBA, GL_FLOAT, zero);
     glTextureStorage2D(visible_.id(), 1, GL_R8UI, resolution, resolution);
     glTextureStorage2D(replace_.id(), 1, GL_R8, resolution, resolution);
-    engine_ = options.engine == RefineEngine::Auto ? (software_gl() ? RefineEngine::Cpu : RefineEngine::Gpu) : options.engine;
+    engine_ = options.engine == RefineEngine::Auto ? (software_gl_renderer() ? RefineEngine::Cpu : RefineEngine::Gpu) : options.engine;
     if (engine_ == RefineEngine::Cpu) {
         const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
         const int threads = options.cpu_threads > 0 ? options.cpu_threads : std::max(1, cores - 1);

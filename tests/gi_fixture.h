@@ -81,6 +81,27 @@ inline Mesh inward_box(const std::string& name, glm::vec3 lo, glm::vec3 hi, int 
     return m;
 }
 
+// `s` atlased at `resolution` texels.
+inline Scene atlased(Scene s, int resolution) {
+    AtlasOptions o;
+    o.resolution = resolution;
+    atlas_scene(s, o);
+    return s;
+}
+
+// A closed box whose every wall emits `le` and reflects `rho`: the radiance
+// is le / (1 - rho) everywhere, so is every texel's irradiance / pi (the
+// furnace test). Atlased at 32^2.
+inline Scene furnace_box(float rho, glm::vec3 le) {
+    Scene scene;
+    Material m;
+    m.base_color = glm::vec4(glm::vec3(rho), 1.0f);
+    m.emissive = le;
+    scene.materials = {m};
+    scene.meshes.push_back(inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
+    return atlased(scene, 32);
+}
+
 // The path-traced reference of `scene` on the atlas bake_scene() gives it at
 // options.lightmap (same texels as the bake).
 inline ReferenceResult reference_for(Scene scene, const ReferenceOptions& options) {

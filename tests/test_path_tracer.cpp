@@ -7,7 +7,7 @@
 #include "engine/scene_loader.h"
 #include "gi/gpu_path_tracer.h"
 #include "gi/reference_tracer.h"
-#include "tests/gl_fixture.h"
+#include "tests/gi_fixture.h"
 
 #include <catch2/catch.hpp>
 
@@ -18,28 +18,9 @@ using namespace lc;
 
 namespace {
 
-Scene atlased(Scene s, int resolution) {
-    AtlasOptions o;
-    o.resolution = resolution;
-    atlas_scene(s, o);
-    return s;
-}
+using test::atlased;
 
 double luminance(glm::dvec3 c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
-
-// Every wall emits Le and reflects rho: every texel's irradiance / pi is Le / (1 - rho).
-Scene furnace_box(float rho, glm::vec3 le) {
-    Scene scene;
-    Material m;
-    m.base_color = glm::vec4(glm::vec3(rho), 1.0f);
-    m.emissive = le;
-    scene.materials = {m};
-    Mesh box = MeshBuilder("room", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
-    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
-    for (glm::vec3& n : box.normals) n = -n;   // seen from inside
-    scene.meshes.push_back(box);
-    return atlased(scene, 32);
-}
 
 struct Agreement {
     double gpu_mean = 0.0, ref_mean = 0.0, se_mean = 0.0;   // mean luminance over common texels, SE of their difference
@@ -79,7 +60,7 @@ TEST_CASE("gpu path tracer: furnace box gives Le / (1 - albedo)", "[pathtracer]"
     test::gl_context();
     const float rho = 0.5f;
     const glm::vec3 le(0.2f, 0.3f, 0.4f);
-    const Scene scene = furnace_box(rho, le);
+    const Scene scene = test::furnace_box(rho, le);
     LightSet lights(64);
     PathTracerOptions o;
     o.max_bounces = 200;

@@ -19,12 +19,7 @@ using namespace lc;
 
 namespace {
 
-Scene atlased(Scene s, int resolution) {
-    AtlasOptions o;
-    o.resolution = resolution;
-    atlas_scene(s, o);
-    return s;
-}
+using test::atlased;
 
 ReferenceOptions reference_options(int lightmap, int spp, int bounces = 16) {
     ReferenceOptions o;
@@ -59,16 +54,7 @@ TEST_CASE("reference: furnace box, uniform emission and albedo, gives Le / (1 - 
     // is that too. The texel's own emission is outgoing, not counted.
     const float rho = 0.5f;
     const glm::vec3 le(0.2f, 0.3f, 0.4f);
-    Scene scene;
-    Material m;
-    m.base_color = glm::vec4(glm::vec3(rho), 1.0f);
-    m.emissive = le;
-    scene.materials = {m};
-    Mesh box = MeshBuilder("room", 0).box({-1, 0, -1}, {1, 2, 1}, 0.0f, true).build();
-    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
-    for (glm::vec3& n : box.normals) n = -n;   // seen from inside
-    scene.meshes.push_back(box);
-    scene = atlased(scene, 32);
+    const Scene scene = test::furnace_box(rho, le);
     const ReferenceResult r = trace_reference(scene, reference_options(32, 128, 200));
     const glm::dvec3 expected = glm::dvec3(le) / (1.0 - rho);
     const double expected_y = 0.2126 * expected.r + 0.7152 * expected.g + 0.0722 * expected.b;

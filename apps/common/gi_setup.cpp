@@ -1,6 +1,7 @@
 #include "apps/common/gi_setup.h"
 
 #include "apps/common/progress.h"
+#include "gi/reference_cache.h"
 
 namespace lc {
 
@@ -92,6 +93,33 @@ ServerRefine server_refine_from_args(const ArgParser& args) {
     if (!(r.budget_ms > 0.0 && r.budget_ms <= 10000.0)) throw UsageError("--refine-ms must be in (0, 10000]");
     r.options = refine_options_from_args(args);
     return r;
+}
+
+void add_reference_sampling_options(ArgParser& args) {
+    args.option("--spp", "N", "reference paths per texel when traced here (the minimum with a target; 128 =\n"
+                "8 batches of 16 stratified paths)", "128")
+        .option("--target-rel-se", "X", "reference: more paths per texel until SE / max(Y, 1 % of the mean) <= X\n"
+                "(0 = exactly --spp)", "0.03")
+        .option("--max-spp", "N", "reference: the most paths per texel with a target", "4096")
+        .option("--max-bounces", "B", "reference bounces (16 = converged)", "16")
+        .option("--reference-cache", "DIR",
+                "reference cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"
+                "else ~/.cache/lightcast/references)")
+        .flag("--no-reference-cache", "always trace the references, store nothing");
+}
+
+ReferenceOptions reference_sampling_from_args(const ArgParser& args) {
+    ReferenceOptions o;
+    o.spp = parse_int("--spp", args.require("--spp"), 1, 1 << 20);
+    o.max_bounces = parse_int("--max-bounces", args.require("--max-bounces"), 1, 1000);
+    o.target_rel_se = parse_float("--target-rel-se", args.require("--target-rel-se"));
+    if (!(o.target_rel_se >= 0.0)) throw UsageError("--target-rel-se must be >= 0");
+    if (o.target_rel_se > 0.0) o.max_spp = parse_int("--max-spp", args.require("--max-spp"), o.spp, 1 << 24);
+    return o;
+}
+
+std::optional<std::filesystem::path> reference_cache_from_args(const ArgParser& args) {
+    return reference_cache_dir(args.has("--no-reference-cache"), args.get("--reference-cache"));
 }
 
 AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution) {

@@ -6,8 +6,12 @@
 #include "engine/atlas.h"
 #include "gi/lightmap_baker.h"
 #include "gi/lightmap_refiner.h"
+#include "gi/reference_tracer.h"
 
 #include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <optional>
 
 namespace lc {
 
@@ -26,6 +30,13 @@ struct ServerRefine {
 };
 void add_server_refine_options(ArgParser& args);
 ServerRefine server_refine_from_args(const ArgParser& args);
+
+// The converged reference the benchmarks measure against (--spp,
+// --target-rel-se, --max-spp, --max-bounces, --reference-cache,
+// --no-reference-cache): bench sweep and bench refine, same flags, same cache keys.
+void add_reference_sampling_options(ArgParser& args);
+ReferenceOptions reference_sampling_from_args(const ArgParser& args);
+std::optional<std::filesystem::path> reference_cache_from_args(const ArgParser& args);
 
 // Atlases the scene at the lightmap resolution (keeps a valid TEXCOORD_1).
 AtlasStats atlas_for_lightmap(Scene& scene, int lightmap_resolution);

@@ -93,13 +93,8 @@ int run_bench_refine(int argc, char** argv) {
         .option("--fps", "F", "server frames per second", "30")
         .option("--sample-s", "S", "wall time between two error measurements", "1")
         .option("--walk-seconds", "W", "camera-only walk with refinement on, then off (0: no walk)", "10")
-        .option("--spp", "N", "reference paths per texel (the minimum with a target)", "128")
-        .option("--target-rel-se", "X", "reference: more paths per texel until SE / max(Y, 1 % of the mean) <= X", "0.03")
-        .option("--max-spp", "N", "reference: the most paths per texel with a target", "4096")
-        .option("--max-bounces", "B", "reference bounces", "16")
-        .option("--reference-cache", "DIR", "reference cache folder (as bench sweep)")
-        .flag("--no-reference-cache", "always trace the reference, store nothing")
         .option("--out", "DIR", "output folder", "bench-refine");
+    add_reference_sampling_options(args);
     if (!args.parse(argc, argv, 2)) {
         std::fputs(args.help().c_str(), stdout);
         return 0;
@@ -115,13 +110,9 @@ int run_bench_refine(int argc, char** argv) {
     const double walk_s = parse_float("--walk-seconds", args.require("--walk-seconds"));
     if (!(seconds > 0.0) || !(refine_ms > 0.0) || !(fps > 0.0 && fps <= 240.0) || !(sample_s > 0.0) || !(walk_s >= 0.0))
         throw UsageError("--seconds, --refine-ms, --sample-s must be > 0, --fps in (0, 240], --walk-seconds >= 0");
-    ReferenceOptions ref_options;
+    ReferenceOptions ref_options = reference_sampling_from_args(args);
     ref_options.lightmap = bake.lightmap;
-    ref_options.spp = parse_int("--spp", args.require("--spp"), 1, 1 << 20);
-    ref_options.max_bounces = parse_int("--max-bounces", args.require("--max-bounces"), 1, 1000);
-    ref_options.target_rel_se = parse_float("--target-rel-se", args.require("--target-rel-se"));
-    if (ref_options.target_rel_se > 0.0) ref_options.max_spp = parse_int("--max-spp", args.require("--max-spp"), ref_options.spp, 1 << 24);
-    const auto cache_dir = reference_cache_dir(args.has("--no-reference-cache"), args.get("--reference-cache"));
+    const auto cache_dir = reference_cache_from_args(args);
     const RefineOptions refine_options = refine_options_from_args(args);
     const std::filesystem::path out = args.require("--out");
     std::filesystem::create_directories(out);
@@ -202,6 +193,7 @@ int run_bench_refine(int argc, char** argv) {
     const double texels = double(std::max<std::size_t>(refiner.tracer().texel_count(), 1));
     const double paths_per_texel = double(refiner.paths_since_reset()) / texels;
     const bool converged = refiner.converged();
+    const double paths_per_second_wall = double(refiner.paths_since_reset()) / std::max(refine_wall, 1e-9);
     const double gpu_paths_per_s = refiner.ms_per_path() > 0.0 ? 1000.0 / refiner.ms_per_path() : 0.0;
     const double embree_paths_per_s = reference.stats.seconds > 0.0 ? double(reference.stats.paths) / reference.stats.seconds : 0.0;
 
@@ -260,7 +252,7 @@ int run_bench_refine(int argc, char** argv) {
         {"paths_per_texel", paths_per_texel},
         {"engine", to_string(refiner.engine())},
         {"cpu_threads", refiner.cpu_threads()},
-        {"paths_per_second_wall", double(refiner.paths_since_reset()) / std::max(refine_wall, 1e-9)},
+        {"paths_per_second_wall", paths_per_second_wall},
         {"gpu_paths_per_second", gpu_paths_per_s},
         {"embree_paths_per_second", embree_paths_per_s},
         {"embree_threads", reference.stats.threads},

@@ -137,18 +137,9 @@ int run_bench_sweep(int argc, char** argv) {
         .option("--bounces", "LIST", "bounce counts swept", "1,2,3,4")
         .option("--lightmaps", "LIST", "lightmap resolutions swept", "256,512,1024")
         .option("--crf", "LIST", "encoder CRF values", "12,18,24,30")
-        .option("--reference", "REF.exr", "reference at the default --lightmap ('bake --reference'); else traced")
-        .option("--spp", "N", "reference paths per texel when traced here (the minimum with a target; 128 =\n"
-                "8 batches of 16 stratified paths)", "128")
-        .option("--target-rel-se", "X", "reference: more paths per texel until SE / max(Y, 1 % of the mean) <= X\n"
-                "(0 = exactly --spp)", "0.03")
-        .option("--max-spp", "N", "reference: the most paths per texel with a target", "4096")
-        .option("--max-bounces", "B", "reference bounces (16 = converged)", "16")
-        .option("--reference-cache", "DIR",
-                "reference cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"
-                "else ~/.cache/lightcast/references)")
-        .flag("--no-reference-cache", "always trace the references, store nothing")
-        .option("--frames", "N", "camera-move frames timed per point", "3")
+        .option("--reference", "REF.exr", "reference at the default --lightmap ('bake --reference'); else traced");
+    add_reference_sampling_options(args);
+    args.option("--frames", "N", "camera-move frames timed per point", "3")
         .option("--size", "WxH", "size of the rendered view for SSIM", "480x270")
         .option("--out", "DIR", "output folder", "bench-sweep");
     if (!args.parse(argc, argv, 2)) {
@@ -181,14 +172,8 @@ int run_bench_sweep(int argc, char** argv) {
     for (int q : list("--crf", 0, 51)) { Setting s = def; s.group = "crf"; s.crf = q; settings.push_back(s); }
     const int frames = parse_int("--frames", args.require("--frames"), 1, 1000);
     const auto [width, height] = parse_size("--size", args.require("--size"));
-    ReferenceOptions ref_options;
-    ref_options.spp = parse_int("--spp", args.require("--spp"), 1, 1 << 20);
-    ref_options.max_bounces = parse_int("--max-bounces", args.require("--max-bounces"), 1, 1000);
-    ref_options.target_rel_se = parse_float("--target-rel-se", args.require("--target-rel-se"));
-    if (!(ref_options.target_rel_se >= 0.0)) throw UsageError("--target-rel-se must be >= 0");
-    if (ref_options.target_rel_se > 0.0)
-        ref_options.max_spp = parse_int("--max-spp", args.require("--max-spp"), ref_options.spp, 1 << 24);
-    const auto cache_dir = reference_cache_dir(args.has("--no-reference-cache"), args.get("--reference-cache"));
+    const ReferenceOptions ref_options = reference_sampling_from_args(args);
+    const auto cache_dir = reference_cache_from_args(args);
     const std::filesystem::path out = args.require("--out");
     std::filesystem::create_directories(out);
 
