@@ -6,7 +6,7 @@
 namespace lc {
 
 // Whether serve and the studio refine unless told (docs/refinement.md says why).
-constexpr const char* kDefaultRefine = "off";
+constexpr const char* kDefaultRefine = "on";
 
 void add_gi_options(ArgParser& args) {
     args.option("--lightmap", "N", "lightmap resolution in texels (N x N)", "1024")

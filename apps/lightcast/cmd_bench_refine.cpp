@@ -270,7 +270,8 @@ int run_bench_refine(int argc, char** argv) {
         {"command", command}};
     std::ofstream(out / "results.json") << results.dump(2) << '\n';
 
-    LinePlot error_plot{cat("relative RMSE after a light change: ", scene.source, " ", bake.lightmap, "^2"), "wall time (s)",
+    const std::string scene_name = std::filesystem::path(scene.source).stem().string();
+    LinePlot error_plot{cat("relative RMSE after a light change: ", scene_name, " ", bake.lightmap, "^2"), "wall time (s)",
                         "relative RMSE (noise-corrected)", {}, true};
     Series refined{"refined (published)", {}, {}, "#1f77b4"}, vct{"cone tracer only", {}, {}, "#d62728"},
         noise{"reference noise", {}, {}, "#7f7f7f"};
