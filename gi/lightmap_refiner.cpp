@@ -246,6 +246,16 @@ void LightmapRefiner::measure_vct_error(GLuint vct) {
         mean_y += yp;
         ++measured;
     }
+    // The GPU engine on llvmpipe ends paths at the loop limit (their tail is
+    // lost: shaders/gi/bvh_trace.glsl); on big scenes that is most of them.
+    if (engine_ == RefineEngine::Gpu && !truncation_reported_ && tracer_.paths_dispatched() > 0) {
+        const double cut = double(tracer_.truncated_paths()) / double(tracer_.paths_dispatched());
+        if (cut > 0.01) {
+            log_warn("refinement: the gpu engine cut ", int(100.0 * cut), " % of its paths at the GL driver's loop limit "
+                     "(llvmpipe): their light beyond that point is missing; use --refine-engine cpu");
+            truncation_reported_ = true;
+        }
+    }
     // Enough texels for the figures to mean something; else keep the prior.
     if (measured >= 64 && variance > 0.0) {
         const double e2 = std::max(error2, 1e-6 * variance);

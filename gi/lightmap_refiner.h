@@ -127,7 +127,7 @@ private:
     Buffer work_, counts_, changed_;
     Texture output_, visible_, replace_;   // replace_: R8, the texels dilation fills
     Dilation dilation_;
-    bool have_visible_ = false, converged_ = false;
+    bool have_visible_ = false, converged_ = false, truncation_reported_ = false;
     double floor_ = 0.0;
     double vct_paths_, vct_rel_error_ = 0.0;
     double ms_per_path_ = 0.0;

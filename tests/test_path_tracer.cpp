@@ -4,6 +4,7 @@
 #include "engine/gpu_scene.h"
 #include "engine/light_set.h"
 #include "engine/mesh_builder.h"
+#include "engine/light_spec.h"
 #include "engine/scene_loader.h"
 #include "gi/gpu_path_tracer.h"
 #include "gi/reference_tracer.h"
@@ -12,6 +13,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 using namespace lc;
@@ -114,3 +116,34 @@ TEST_CASE("gpu path tracer: agrees with the Embree reference on the Cornell box,
     CHECK(a.within3 > 0.95);
 }
 
+
+// Not part of ./scripts/test (the suite needs no ../shared): run by hand with
+// LIGHTCAST_SHARED_SCENES=../shared/scenes ./build/bin/lc_tests "[pathtracer-shared]"
+// (docs/refinement.md has the result).
+TEST_CASE("gpu path tracer: agrees with the Embree reference on Sponza, texel by texel", "[.][pathtracer-shared]") {
+    const char* dir = std::getenv("LIGHTCAST_SHARED_SCENES");
+    if (!dir) {
+        WARN("LIGHTCAST_SHARED_SCENES is not set: skipped");
+        return;
+    }
+    test::gl_context();
+    Scene scene = load_scene(std::string(dir) + "/sponza/sponza.gltf");
+    scene.lights.push_back(parse_light_spec("directional dir=0.2,-1,0.3 intensity=4"));
+    scene = atlased(scene, 256);
+    LightSet lights(1024);
+    GpuScene gpu_scene(scene);
+    lights.update(gpu_scene, scene.lights);
+    GpuPathTracer tracer(scene, 256);
+    tracer.trace_all(lights, 64);
+    ReferenceOptions ro;
+    ro.lightmap = 256;
+    ro.spp = 64;
+    ro.seed = 3;
+    const ReferenceResult ref = trace_reference(scene, ro);
+    const Agreement a = compare(tracer, ref);
+    std::cout << "gpu vs embree, sponza 256^2 at 64 paths: mean " << a.gpu_mean << " vs " << a.ref_mean << " (SE of the difference "
+              << a.se_mean << "), texels within 3 combined SE " << a.within3 << " of " << a.texels << ", truncated paths "
+              << tracer.truncated_paths() << " of " << tracer.paths_dispatched() << "\n";
+    CHECK(std::abs(a.gpu_mean - a.ref_mean) < 4.0 * a.se_mean);
+    CHECK(a.within3 > 0.95);
+}
