@@ -49,10 +49,11 @@ void add_refine_options(ArgParser& args) {
                 "refinement: a texel stops when the standard error of its path-traced luminance is at most\n"
                 "X x max(its luminance, 1 % of the mean)", "0.03")
         .option("--refine-min-paths", "N", "refinement: paths a texel takes before it may stop", "16")
-        .option("--refine-engine", "auto|gpu|cpu",
-                "refinement: who traces the paths: compute shaders on the GL device (gpu), or Embree on CPU\n"
-                "threads in the background (cpu); auto = cpu when the GL is a software rasterizer (llvmpipe)", "auto")
-        .option("--refine-threads", "N", "refinement, cpu engine: worker threads (0 = all cores but one)", "0")
+        .option("--refine-engine", "ENGINE",
+                "refinement: auto, gpu or cpu: who traces the paths: compute shaders on the GL device (gpu),\n"
+                "or Embree on CPU threads in the background (cpu); auto = cpu when the GL is a software\n"
+                "rasterizer (llvmpipe)", "auto")
+        .option("--refine-threads", "N", "refinement, cpu engine: worker threads, at the lowest priority (0 = one per core)", "0")
         .option("--refine-blend", "on|off",
                 "refinement: publish the inverse-variance blend of the cone-traced and path-traced values\n"
                 "(off: the path-traced mean alone, noisy at first; for comparisons)", "on");
@@ -77,8 +78,8 @@ RefineOptions refine_options_from_args(const ArgParser& args) {
 
 void add_server_refine_options(ArgParser& args) {
     args.option("--refine", "on|off",
-                "progressive refinement: spare frame time goes to GPU path tracing of the lightmap (visible\n"
-                "texels first) until every texel reaches --refine-target-se; clients get the blend of the\n"
+                "progressive refinement: spare frame time goes to path tracing the lightmap (visible texels\n"
+                "first) until every texel reaches --refine-target-se; clients get the blend of the\n"
                 "cone-traced and path-traced light (see docs/refinement.md)", kDefaultRefine)
         .option("--refine-ms", "MS", "refinement: path tracing per frame at most (and never past the frame period)", "20");
     add_refine_options(args);
