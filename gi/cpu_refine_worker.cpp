@@ -3,10 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 namespace lc {
 namespace {
 
@@ -110,9 +106,6 @@ std::vector<std::uint32_t> CpuRefineWorker::open_list() {
 }
 
 void CpuRefineWorker::run(int) {
-    // The lowest priority: the workers take only what the server's own work
-    // (the GL driver's threads too, on a software GL) leaves idle.
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
     std::vector<TexelPathSampler::Sums> local;
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {

@@ -1,5 +1,4 @@
-// The progressive refinement's CPU engine: worker threads (at the lowest
-// scheduling priority, so they use only idle cores) that trace paths
+// The progressive refinement's CPU engine: worker threads that trace paths
 // with the Embree tracer (gi/reference_tracer.h, TexelPathSampler) in the
 // background, visible texels first, then fresh ones, then the rest, one path
 // per open texel per sweep, until every texel meets the refiner's stop rule.

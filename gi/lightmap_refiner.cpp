@@ -60,7 +60,10 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     engine_ = options.engine == RefineEngine::Auto ? (software_gl_renderer() ? RefineEngine::Cpu : RefineEngine::Gpu) : options.engine;
     if (engine_ == RefineEngine::Cpu) {
         const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-        const int threads = options.cpu_threads > 0 ? options.cpu_threads : cores;   // at the lowest priority
+        // All cores but one: the server's own work (the GL driver's threads, on a
+        // software GL) keeps one. Measured on 2 cores: one worker at normal
+        // priority traced more (0.80 M paths/s) than two at the lowest (0.75).
+        const int threads = options.cpu_threads > 0 ? options.cpu_threads : std::max(1, cores - 1);
         cpu_ = std::make_unique<CpuRefineWorker>(scene, resolution, threads, options.tracer.max_bounces,
                                                  options.tracer.roulette_from, options.tracer.seed);
         if (cpu_->texel_count() != tracer_.texel_count()) throw std::logic_error("refinement: CPU and GPU texel sets differ");

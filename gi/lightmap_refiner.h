@@ -33,7 +33,7 @@ const char* to_string(RefineEngine e);
 
 struct RefineOptions {
     RefineEngine engine = RefineEngine::Auto;
-    int cpu_threads = 0;           // CPU engine: worker threads at the lowest priority (0 = one per core)
+    int cpu_threads = 0;           // CPU engine: worker threads (0 = all cores but one, at least one)
     double target_rel_se = 0.03;   // a texel stops when SE <= this x max(its luminance, floor)
     double floor_fraction = 0.01;  // the floor: this fraction of the lightmap's mean luminance
     int min_paths = 16;            // paths before a texel may stop (its SE needs a few)

@@ -53,7 +53,7 @@ void add_refine_options(ArgParser& args) {
                 "refinement: auto, gpu or cpu: who traces the paths: compute shaders on the GL device (gpu),\n"
                 "or Embree on CPU threads in the background (cpu); auto = cpu when the GL is a software\n"
                 "rasterizer (llvmpipe)", "auto")
-        .option("--refine-threads", "N", "refinement, cpu engine: worker threads, at the lowest priority (0 = one per core)", "0")
+        .option("--refine-threads", "N", "refinement, cpu engine: worker threads (0 = all cores but one)", "0")
         .option("--refine-blend", "on|off",
                 "refinement: publish the inverse-variance blend of the cone-traced and path-traced values\n"
                 "(off: the path-traced mean alone, noisy at first; for comparisons)", "on");
