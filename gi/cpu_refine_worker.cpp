@@ -6,8 +6,11 @@
 namespace lc {
 namespace {
 
-// The stop rule of shaders/gi/refine_state.glsl.
-bool closed(const TexelPathSampler::Sums& s, const CpuRefineRule& r) {
+constexpr std::size_t kChunk = 32;   // texels handed to a worker at a time
+
+}  // namespace
+
+bool refine_texel_closed(const TexelPathSampler::Sums& s, const CpuRefineRule& r) {
     const double n = s.paths;
     if (n < r.min_paths) return false;
     if ((2.0 * s.back > n + s.dropped && n >= 4.0 * r.min_paths) || n >= r.max_paths) return true;
@@ -15,10 +18,6 @@ bool closed(const TexelPathSampler::Sums& s, const CpuRefineRule& r) {
     const double var = std::max({0.0, (double(s.sum_y2) - n * mean * mean) / (n - 1.0), r.floor * r.floor});
     return std::sqrt(var / n) <= r.target_rel_se * std::max(mean, r.floor);
 }
-
-constexpr std::size_t kChunk = 32;   // texels handed to a worker at a time
-
-}  // namespace
 
 CpuRefineWorker::CpuRefineWorker(const Scene& scene, int resolution, int threads, int max_bounces, int roulette_from,
                                  std::uint64_t seed)
@@ -95,7 +94,7 @@ bool CpuRefineWorker::snapshot(std::vector<float>& sums, std::vector<float>& mom
 std::vector<std::uint32_t> CpuRefineWorker::open_list() {
     std::vector<std::uint32_t> visible, fresh, rest;
     for (std::uint32_t i = 0; i < sums_.size(); ++i) {
-        if (closed(sums_[i], rule_)) continue;
+        if (refine_texel_closed(sums_[i], rule_)) continue;
         (visible_[i] ? visible : sums_[i].paths < rule_.min_paths ? fresh : rest).push_back(i);
     }
     visible_open_ = visible.size();

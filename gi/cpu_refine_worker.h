@@ -27,6 +27,10 @@ struct CpuRefineRule {
     int max_paths = 1 << 16;
 };
 
+// The stop rule of shaders/gi/refine_state.glsl, on the CPU (the worker, the
+// refiner's summary).
+bool refine_texel_closed(const TexelPathSampler::Sums& sums, const CpuRefineRule& rule);
+
 class CpuRefineWorker {
 public:
     CpuRefineWorker(const Scene& scene, int resolution, int threads, int max_bounces = 16, int roulette_from = 3,

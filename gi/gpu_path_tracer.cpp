@@ -267,7 +267,6 @@ void GpuPathTracer::trace(const LightSet& lights, GLuint work, std::uint32_t off
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }
     paths_traced_ += std::uint64_t(count) * std::uint64_t(paths);
-    dispatches_ += std::uint32_t(paths);
 }
 
 void GpuPathTracer::trace_all(const LightSet& lights, int paths, StageTimer* timer) {

@@ -85,7 +85,6 @@ private:
     int bvh_depth_ = 0;
     float epsilon_ = 0.0f;
     std::uint64_t paths_traced_ = 0;
-    std::uint32_t dispatches_ = 0;
 };
 
 }  // namespace lc

@@ -192,7 +192,7 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
 RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
     RefineStats stats;
     const auto start = std::chrono::steady_clock::now();
-    cpu_->set_rule({options_.target_rel_se, floor_, options_.min_paths, options_.max_paths});
+    cpu_->set_rule(stop_rule());
     if (visible && visible_fresh) {
         // The visible set per texel index, from the markmap.
         std::vector<std::uint8_t> mark(std::size_t(resolution_) * resolution_);
@@ -312,6 +312,7 @@ RefineSummary LightmapRefiner::summarize() const {
     double rel = 0.0, err2 = 0.0, sum_y = 0.0;
     std::size_t with_se = 0;
     const double rho = vct_rel_error_ > 0.0 ? vct_rel_error_ : 0.3;
+    const CpuRefineRule rule = stop_rule();
     // Texels without paths yet: their scale is the mean of the others.
     double ybar = 0.0;
     std::size_t traced = 0;
@@ -328,8 +329,14 @@ RefineSummary LightmapRefiner::summarize() const {
             continue;
         }
         const double y = e.paths > 0.0f ? e.luminance() : ybar, se = e.std_error(), n = e.paths;
-        const double se_rule = n >= 2.0 ? std::max(double(se), floor_ / std::sqrt(n)) : 0.0;   // refine_state.glsl's rule
-        const bool closed = n >= options_.min_paths && (n >= options_.max_paths || se_rule <= options_.target_rel_se * std::max(y, floor_));
+        TexelPathSampler::Sums sums;
+        sums.rgb = e.sum;
+        sums.paths = e.paths;
+        sums.sum_y = e.sum_y;
+        sums.sum_y2 = e.sum_y2;
+        sums.back = e.back;
+        sums.dropped = e.dropped;
+        const bool closed = refine_texel_closed(sums, rule);
         r.open += !closed;
         if (n >= 2.0) {
             rel += se / std::max(y, std::max(floor_, 1e-30));

@@ -114,6 +114,7 @@ private:
     void measure_vct_error(GLuint vct);
     RefineStats refine_on_cpu(GLuint visible, bool visible_fresh);
     void set_state_uniforms(const Program& program) const;   // shaders/gi/refine_state.glsl
+    CpuRefineRule stop_rule() const { return {options_.target_rel_se, floor_, options_.min_paths, options_.max_paths}; }
     std::array<std::uint32_t, 4> list_open(GLuint visible, bool visible_fresh, StageTimer* timer);
 
     int resolution_;

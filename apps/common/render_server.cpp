@@ -286,7 +286,6 @@ void RenderServer::frame() {
             last_resolved_ = refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), change, &timer);
         }
         refined = last_resolved_ > 0;
-        resolve_ms = 0.0;
         for (const auto& [name, t] : timer.totals()) {
             StageTime& st = last_.stages[name == "dilate" ? "refine_dilate" : name];
             st.cpu_ms += t.cpu_ms;
