@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 namespace lc {
 namespace {
 
@@ -19,13 +23,14 @@ bool refine_texel_closed(const TexelPathSampler::Sums& s, const CpuRefineRule& r
     return std::sqrt(var / n) <= r.target_rel_se * std::max(mean, r.floor);
 }
 
-CpuRefineWorker::CpuRefineWorker(const Scene& scene, int resolution, int threads, int max_bounces, int roulette_from,
-                                 std::uint64_t seed)
+CpuRefineWorker::CpuRefineWorker(const Scene& scene, int resolution, int threads, int spare_threads, int max_bounces,
+                                 int roulette_from, std::uint64_t seed)
     : tracer_(std::make_shared<const TexelPathSampler>(scene, resolution, max_bounces, roulette_from, seed)),
       sums_(tracer_->texel_count()),
-      visible_(tracer_->texel_count(), 0) {
+      visible_(tracer_->texel_count(), 0),
+      spare_threads_(std::max(0, spare_threads)) {
     const int n = std::max(1, threads);
-    for (int i = 0; i < n; ++i) workers_.emplace_back([this, i] { run(i); });
+    for (int i = 0; i < n + spare_threads_; ++i) workers_.emplace_back([this, spare = i >= n] { run(spare); });
 }
 
 CpuRefineWorker::~CpuRefineWorker() {
@@ -49,6 +54,14 @@ void CpuRefineWorker::reset(const std::vector<Light>& lights) {
         changed_ = true;
         converged_ = false;
         paths_ = 0;
+    }
+    wake_.notify_all();
+}
+
+void CpuRefineWorker::set_paused(bool paused) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        paused_ = paused;
     }
     wake_.notify_all();
 }
@@ -104,10 +117,17 @@ std::vector<std::uint32_t> CpuRefineWorker::open_list() {
     return visible;
 }
 
-void CpuRefineWorker::run(int) {
+void CpuRefineWorker::run(bool spare) {
+    // Nice 19: under Linux's scheduler such a thread gets about 1.5 % of a
+    // core that a normal one wants, and all of an idle one.
+    if (spare) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
     std::vector<TexelPathSampler::Sums> local;
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {
+        if (paused_) {
+            wake_.wait(lock, [&] { return stop_ || !paused_; });
+            continue;
+        }
         if (next_ >= sweep_.size()) {
             sweep_ = open_list();
             next_ = 0;

@@ -33,8 +33,10 @@ bool refine_texel_closed(const TexelPathSampler::Sums& sums, const CpuRefineRule
 
 class CpuRefineWorker {
 public:
-    CpuRefineWorker(const Scene& scene, int resolution, int threads, int max_bounces = 16, int roulette_from = 3,
-                    std::uint64_t seed = 1);
+    // `threads` at normal priority, then `spare_threads` at the lowest, which
+    // trace only on time the rest of the process (and the GL driver) leaves idle.
+    CpuRefineWorker(const Scene& scene, int resolution, int threads, int spare_threads = 0, int max_bounces = 16,
+                    int roulette_from = 3, std::uint64_t seed = 1);
     ~CpuRefineWorker();
     CpuRefineWorker(const CpuRefineWorker&) = delete;
     CpuRefineWorker& operator=(const CpuRefineWorker&) = delete;
@@ -44,6 +46,9 @@ public:
     // Forget every estimate and start again with these punctual lights (a light change).
     void reset(const std::vector<Light>& lights);
     void set_rule(const CpuRefineRule& rule);
+    // Paused workers trace nothing (each finishes the chunk it holds); for
+    // benchmarks that must not count their own measuring time as tracing time.
+    void set_paused(bool paused);
     // Per texel index, 1 = visible (traced first from the next sweep on).
     void set_visible(std::vector<std::uint8_t> visible);
     // Copies the sums out as the GPU layout: RGB sum + paths, sum Y, sum Y^2, back, dropped.
@@ -53,10 +58,11 @@ public:
     std::uint64_t paths() const { return paths_.load(); }   // since the last reset
     std::size_t open_texels() const { return open_.load(); }
     std::size_t visible_open_texels() const { return visible_open_.load(); }
-    int threads() const { return int(workers_.size()); }
+    int threads() const { return int(workers_.size()) - spare_threads_; }
+    int spare_threads() const { return spare_threads_; }
 
 private:
-    void run(int worker);
+    void run(bool spare);
     std::vector<std::uint32_t> open_list();   // under mutex_
 
     std::shared_ptr<const TexelPathSampler> tracer_;   // workers hold a copy while they trace
@@ -68,10 +74,11 @@ private:
     std::vector<std::uint32_t> sweep_;   // the texels of the current sweep
     std::size_t next_ = 0;               // next entry of sweep_ to hand out
     std::uint64_t generation_ = 0;       // bumped by reset()
-    bool changed_ = false, stop_ = false;
+    bool changed_ = false, stop_ = false, paused_ = false;
     std::atomic<bool> converged_{false};
     std::atomic<std::uint64_t> paths_{0};
     std::atomic<std::size_t> open_{0}, visible_open_{0};
+    int spare_threads_ = 0;
     std::vector<std::thread> workers_;
 };
 

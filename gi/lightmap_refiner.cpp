@@ -33,10 +33,12 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
       options_(options),
       tracer_(scene, resolution, options.tracer),
       list_program_({{GL_COMPUTE_SHADER, "refine_list.comp"}}),
+      pool_program_({{GL_COMPUTE_SHADER, "refine_pool.comp"}}),
       resolve_program_({{GL_COMPUTE_SHADER, "refine_resolve.comp"}}),
       work_(Buffer::create()),
       counts_(Buffer::create()),
       changed_(Buffer::create()),
+      pooled_(Buffer::create()),
       output_(Texture::create(GL_TEXTURE_2D)),
       visible_(Texture::create(GL_TEXTURE_2D)),
       replace_(Texture::create(GL_TEXTURE_2D)),
@@ -50,6 +52,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     glNamedBufferStorage(work_.id(), 3 * texels * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(counts_.id(), 4 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(changed_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(pooled_.id(), texels * 4 * sizeof(float), nullptr, 0);
     glTextureStorage2D(output_.id(), 1, GL_RGBA16F, resolution, resolution);
     glTextureParameteri(output_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(output_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -60,21 +63,26 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     engine_ = options.engine == RefineEngine::Auto ? (software_gl_renderer() ? RefineEngine::Cpu : RefineEngine::Gpu) : options.engine;
     if (engine_ == RefineEngine::Cpu) {
         const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-        // All cores but one: the server's own work (the GL driver's threads, on a
-        // software GL) keeps one. Measured on 2 cores: one worker at normal
-        // priority traced more (0.80 M paths/s) than two at the lowest (0.75).
-        const int threads = options.cpu_threads > 0 ? options.cpu_threads : std::max(1, cores - 1);
-        cpu_ = std::make_unique<CpuRefineWorker>(scene, resolution, threads, options.tracer.max_bounces,
+        // All cores but one at normal priority: the server's own work (the GL
+        // driver's threads, on a software GL) keeps one; one more at the lowest
+        // priority takes what that core leaves idle (once the cone tracer has
+        // settled, most of it). Measured on 2 cores, Cornell 512^2: see
+        // docs/refinement.md.
+        const bool automatic = options.cpu_threads <= 0;
+        const int threads = automatic ? std::max(1, cores - 1) : options.cpu_threads;
+        const int spare = automatic && cores > 1 ? 1 : 0;
+        cpu_ = std::make_unique<CpuRefineWorker>(scene, resolution, threads, spare, options.tracer.max_bounces,
                                                  options.tracer.roulette_from, options.tracer.seed);
         if (cpu_->texel_count() != tracer_.texel_count()) throw std::logic_error("refinement: CPU and GPU texel sets differ");
     }
-    log_info("refinement: ", to_string(engine_), " engine", engine_ == RefineEngine::Cpu ? cat(", ", cpu_->threads(), " threads") : "");
+    log_info("refinement: ", to_string(engine_), " engine", engine_ == RefineEngine::Cpu ? cat(", ", cpu_->threads(), " threads + ", cpu_->spare_threads(), " at the lowest priority") : "");
     tracer_.reset();
 }
 
 void LightmapRefiner::reset(const LightSet& lights) {
     tracer_.reset();
     if (cpu_) cpu_->reset(lights.lights());
+    sums_changed_ = true;
     cpu_paths_seen_ = 0;
     converged_ = false;
     floor_ = 0.0;
@@ -138,7 +146,14 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
     }
     // The CPU engine traces in the background; a frame without spare time
     // only skips publishing its sums.
-    if (cpu_) return budget_paths > 0 ? refine_on_cpu(visible, visible_fresh) : stats;
+    if (cpu_) {
+        if (budget_paths > 0) return refine_on_cpu(visible, visible_fresh);
+        stats.open = cpu_->open_texels();
+        stats.visible_open = cpu_->visible_open_texels();
+        stats.closed = tracer_.texel_count() - std::min(stats.open, tracer_.texel_count());
+        stats.converged = converged_;
+        return stats;
+    }
     if (converged_ || tracer_.texel_count() == 0 || budget_paths == 0) {
         stats.converged = converged_;
         return stats;
@@ -185,6 +200,7 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
     ms_per_path_ = ms_per_path_ <= 0.0 ? per_path : 0.7 * ms_per_path_ + 0.3 * per_path;
     stats.paths = traced;
     paths_since_reset_ += traced;
+    sums_changed_ = sums_changed_ || traced > 0;
     stats.ms = elapsed_ms(start);
     return stats;
 }
@@ -207,7 +223,10 @@ RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
     }
     // The worker's sums so far, into the buffers the resolve reads.
     const bool was_converged = cpu_->converged();
-    if (cpu_->snapshot(cpu_sums_, cpu_moments_)) tracer_.upload_sums(cpu_sums_, cpu_moments_);
+    if (cpu_->snapshot(cpu_sums_, cpu_moments_)) {
+        tracer_.upload_sums(cpu_sums_, cpu_moments_);
+        sums_changed_ = true;
+    }
     const std::uint64_t paths = cpu_->paths();
     stats.paths = std::size_t(paths >= cpu_paths_seen_ ? paths - cpu_paths_seen_ : paths);
     cpu_paths_seen_ = paths;
@@ -274,6 +293,7 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
         next_estimate_ = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long long>(options_.estimate_interval_s * 1000.0));
     }
+    if (sums_changed_) pool(tsg, timer);
     GLuint changed = 0;
     {
     StageScope stage(timer, "refine_resolve");
@@ -296,6 +316,7 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, changed_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, options_.filter_radius > 0 ? pooled_.id() : tracer_.sums());
     const GLuint groups = GLuint((resolution_ + 7) / 8);
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -303,6 +324,25 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     }
     if (changed) dilation_.run(tsg, replace_.id(), output_.id(), options_.dilate, timer);
     return changed;
+}
+
+void LightmapRefiner::pool(const TexelGBuffer& tsg, StageTimer* timer) {
+    sums_changed_ = false;
+    if (options_.filter_radius <= 0) return;
+    StageScope stage(timer, "refine_pool");
+    pool_program_.use();
+    pool_program_.set("u_resolution", resolution_);
+    pool_program_.set("u_filter_radius", options_.filter_radius);
+    pool_program_.set("u_filter_sigmas", float(options_.filter_sigmas));
+    set_state_uniforms(pool_program_);
+    tsg.bind();
+    glBindImageTexture(0, tracer_.texel_map(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32I);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, pooled_.id());
+    const GLuint groups = GLuint((resolution_ + 7) / 8);
+    glDispatchCompute(groups, groups, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 RefineSummary LightmapRefiner::summarize() const {

@@ -33,7 +33,7 @@ const char* to_string(RefineEngine e);
 
 struct RefineOptions {
     RefineEngine engine = RefineEngine::Auto;
-    int cpu_threads = 0;           // CPU engine: worker threads (0 = all cores but one, at least one)
+    int cpu_threads = 0;           // CPU engine: worker threads (0 = all cores but one, plus one at the lowest priority)
     double target_rel_se = 0.03;   // a texel stops when SE <= this x max(its luminance, floor)
     double floor_fraction = 0.01;  // the floor: this fraction of the lightmap's mean luminance
     int min_paths = 16;            // paths before a texel may stop (its SE needs a few)
@@ -45,6 +45,10 @@ struct RefineOptions {
     double vct_paths = 16.0;
     double estimate_interval_s = 2.0;
     bool blend = true;             // false: publish the path-traced mean alone (diagnostics)
+    // An open texel pools the paths of neighbours within this many texels on
+    // the same surface whose means agree with its own (shaders/refine_resolve.comp); 0 = off.
+    int filter_radius = 2;
+    double filter_sigmas = 2.0;    // the agreement: a neighbour differing by this many standard errors counts e^-1/2
     int dilate = 4;                // dilation steps of the published lightmap
     PathTracerOptions tracer;
 };
@@ -99,7 +103,8 @@ public:
     const GpuPathTracer& tracer() const { return tracer_; }   // the per-texel sums live in its buffers either way
     GpuPathTracer& tracer_for_tests() { return tracer_; }
     RefineEngine engine() const { return engine_; }           // Gpu or Cpu (never Auto)
-    int cpu_threads() const { return cpu_ ? cpu_->threads() : 0; }
+    int cpu_threads() const { return cpu_ ? cpu_->threads() : 0; }          // at normal priority
+    int cpu_spare_threads() const { return cpu_ ? cpu_->spare_threads() : 0; }   // at the lowest
     const RefineOptions& options() const { return options_; }
     bool converged() const { return converged_; }
     double vct_paths() const { return vct_paths_; }   // the blend's current figure
@@ -107,12 +112,14 @@ public:
     double ms_per_path() const { return ms_per_path_; }        // measured cost (wall ms per texel-path)
     std::uint64_t paths_since_reset() const { return paths_since_reset_; }
     RefineSummary summarize() const;   // reads back every texel's sums
+    void pause_background(bool paused) { if (cpu_) cpu_->set_paused(paused); }   // the CPU engine's workers (benchmarks)
     double luminance_floor() const { return floor_; }
     std::uint64_t max_paths_per_texel() const { return std::uint64_t(options_.max_paths); }
 
 private:
     void measure_vct_error(GLuint vct);
     RefineStats refine_on_cpu(GLuint visible, bool visible_fresh);
+    void pool(const TexelGBuffer& tsg, StageTimer* timer);   // shaders/refine_pool.comp, when the sums changed
     void set_state_uniforms(const Program& program) const;   // shaders/gi/refine_state.glsl
     CpuRefineRule stop_rule() const { return {options_.target_rel_se, floor_, options_.min_paths, options_.max_paths}; }
     std::array<std::uint32_t, 4> list_open(GLuint visible, bool visible_fresh, StageTimer* timer);
@@ -124,11 +131,12 @@ private:
     std::unique_ptr<CpuRefineWorker> cpu_;
     std::uint64_t cpu_paths_seen_ = 0;
     std::vector<float> cpu_sums_, cpu_moments_;
-    Program list_program_, resolve_program_;
-    Buffer work_, counts_, changed_;
+    Program list_program_, pool_program_, resolve_program_;
+    Buffer work_, counts_, changed_, pooled_;   // pooled_: vec4 per texel, RGB sum + weighted paths
     Texture output_, visible_, replace_;   // replace_: R8, the texels dilation fills
     Dilation dilation_;
     bool have_visible_ = false, converged_ = false, truncation_reported_ = false;
+    bool sums_changed_ = true;   // since the last pooling
     double floor_ = 0.0;
     double vct_paths_, vct_rel_error_ = 0.0;
     double ms_per_path_ = 0.0;

@@ -10,6 +10,8 @@
 // of the cone tracer's (mostly systematic) error would stay in it otherwise
 // (measured: mean 0.979 of the reference at a 0.1 target); the step is at
 // most about one target standard error. A stays the cone tracer's.
+// An open texel's paths are its neighbours' pooled with its own
+// (shaders/refine_pool.comp; the plain sums when pooling is off).
 // A texel is written only when some channel moves by u_change_codes of the
 // stream's 8-bit codes (u_change_codes = 0: always), so convergence does not
 // turn into a trickle of frames; written texels are counted.
@@ -20,6 +22,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
 layout(std430, binding = 18) readonly buffer LcMoments { vec4 lc_moments[]; };
 layout(std430, binding = 19) buffer LcResolveCount { uint lc_changed; };
+layout(std430, binding = 20) readonly buffer LcPooled { vec4 lc_pooled[]; };   // RGB sum, weighted paths
 
 layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
 layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
@@ -62,8 +65,9 @@ void main() {
         bool vct_buried = imageLoad(u_vct_buried, t).r > 0.5;
         if (n > 0.0 && !(lc_refine_buried(sum, mom) && vct_buried)) {
             bool closed = lc_refine_closed(sum, mom);
-            float weight = u_blend != 0 && !closed ? n / (n + u_vct_paths) : 1.0;
-            value.rgb = mix(vct.rgb, sum.rgb / n, weight);
+            vec4 pooled = closed ? sum : lc_pooled[i];
+            float weight = u_blend != 0 && !closed ? pooled.w / (pooled.w + u_vct_paths) : 1.0;
+            value.rgb = mix(vct.rgb, pooled.rgb / pooled.w, weight);
             refined = true;
         }
     }

@@ -312,3 +312,72 @@ TEST_CASE("refinement: a texel whose paths all found nothing stays open until th
     all_dark(101.0f);
     CHECK(r.refine_paths(*b->lights, 1).converged);
 }
+
+TEST_CASE("refinement: pooling neighbours' paths lowers the error at few paths per texel, without bias", "[refine]") {
+    constexpr int kRes = 64;   // charts wide enough for a 5x5 window
+    auto b = test::bake_scene(make_builtin_scene("cornell"), test::bake_options(kRes, 32, glm::vec3(0.0f, 1.0f, 3.0f)));
+    ReferenceOptions ro;
+    ro.lightmap = kRes;
+    ro.spp = 1024;
+    ro.seed = 11;
+    const ReferenceResult ref = trace_reference(b->scene, ro);
+    const auto published = [&](int radius) {
+        RefineOptions o = quick_options();
+        o.blend = false;   // the paths alone: what pooling does to them
+        o.filter_radius = radius;
+        LightmapRefiner r(b->scene, kRes, o);
+        r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+        for (int k = 0; k < 8; ++k) r.refine_paths(*b->lights, r.tracer().texel_count());   // 8 paths per texel
+        r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+        const FloatImage out = b->baker->read_texture(r.output());
+        double e2 = 0.0, se2 = 0.0, sum_ref = 0.0, sum_out = 0.0;
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < r.tracer().texel_count(); ++i) {
+            const glm::ivec2 t = r.tracer().texel(i);
+            if (!ref.valid[std::size_t(t.y) * kRes + t.x]) continue;
+            const double y = luminance(ref.lightmap.at(t.x, t.y));
+            e2 += std::pow(luminance(out.at(t.x, t.y)) - y, 2.0);
+            se2 += double(ref.lightmap.at(t.x, t.y)[3]) * ref.lightmap.at(t.x, t.y)[3];
+            sum_ref += y;
+            sum_out += luminance(out.at(t.x, t.y));
+            ++n;
+        }
+        REQUIRE(n > 1000);
+        const double mean_ref = sum_ref / double(n);
+        return std::pair{std::sqrt(std::max(0.0, e2 - se2) / double(n)) / mean_ref, sum_out / sum_ref};
+    };
+    const auto [pooled, pooled_mean] = published(2);
+    const auto [alone, alone_mean] = published(0);
+    std::cout << "refinement: 8 paths per texel at 64^2, relative RMSE against Embree " << alone << " alone, " << pooled
+              << " pooled (radius 2); mean ratios " << alone_mean << ", " << pooled_mean << "\n";
+    // 25 texels of a window would cut the noise by up to 5x; edges, seams and
+    // the agreement test keep some of it. Pooling must not shift the mean.
+    CHECK(pooled < 0.6 * alone);
+    CHECK(pooled_mean == Approx(alone_mean).epsilon(0.03));
+}
+
+TEST_CASE("refinement in the server, CPU engine: paths are published even when no frame has spare time", "[refine][server]") {
+    test::gl_context();
+    Scene scene = load_scene("builtin:cornell");
+    AtlasOptions atlas;
+    atlas.resolution = kLightmap;
+    atlas_scene(scene, atlas);
+    RenderServerOptions o;
+    o.listen = false;
+    o.bake.lightmap = kLightmap;
+    o.bake.voxels = 32;
+    o.fps = 1000.0;         // a 1 ms period: every frame is over it (a slow GL's light-change fill)
+    o.refine = true;
+    o.refine_options = quick_options(RefineEngine::Cpu);
+    RenderServer server(scene, o);
+    REQUIRE(server.refiner()->engine() == RefineEngine::Cpu);
+    const auto start = std::chrono::steady_clock::now();
+    std::size_t published = 0;
+    while (server.refiner()->paths_since_reset() == 0 && std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
+        server.frame();
+        published += server.last_resolved();
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    CHECK(server.refiner()->paths_since_reset() > 0);
+    CHECK(published > 0);
+}

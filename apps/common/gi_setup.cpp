@@ -53,7 +53,12 @@ void add_refine_options(ArgParser& args) {
                 "refinement: auto, gpu or cpu: who traces the paths: compute shaders on the GL device (gpu),\n"
                 "or Embree on CPU threads in the background (cpu); auto = cpu when the GL is a software\n"
                 "rasterizer (llvmpipe)", "auto")
-        .option("--refine-threads", "N", "refinement, cpu engine: worker threads (0 = all cores but one)", "0")
+        .option("--refine-threads", "N",
+                "refinement, cpu engine: worker threads (0 = all cores but one, plus one at the lowest priority\n"
+                "that takes what the last core leaves idle)", "0")
+        .option("--refine-filter", "R",
+                "refinement: an open texel pools the paths of neighbours within R texels on the same surface\n"
+                "whose means agree with its own within their standard errors (0 = off; converged texels never)", "2")
         .option("--refine-blend", "on|off",
                 "refinement: publish the inverse-variance blend of the cone-traced and path-traced values\n"
                 "(off: the path-traced mean alone, noisy at first; for comparisons)", "on");
@@ -70,6 +75,7 @@ RefineOptions refine_options_from_args(const ArgParser& args) {
     else if (engine == "cpu") o.engine = RefineEngine::Cpu;
     else throw UsageError("--refine-engine must be auto, gpu or cpu");
     o.cpu_threads = parse_int("--refine-threads", args.require("--refine-threads"), 0, 1024);
+    o.filter_radius = parse_int("--refine-filter", args.require("--refine-filter"), 0, 8);
     const std::string blend = args.require("--refine-blend");
     if (blend != "on" && blend != "off") throw UsageError("--refine-blend must be on or off");
     o.blend = blend == "on";

@@ -265,6 +265,10 @@ void RenderServer::frame() {
     // only needed by a local viewer (the studio).
     const bool shared_specular = !options_.per_client_specular || !local_.empty();
     const auto frame_start = std::chrono::steady_clock::now();
+    // Before the cone tracing: the CPU engine starts on the new lights while
+    // the frame runs (a light change's frame is the longest).
+    const bool relit = plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full;
+    if (refiner_ && relit) refiner_->reset(lights_);
     last_ = baker_->run_frame(plan, cameras, shared_specular);
     ++frames_computed_;
     if (last_.strategy != Strategy::Idle)
@@ -273,12 +277,12 @@ void RenderServer::frame() {
     double resolve_ms = 0.0;
     if (refiner_) {
         StageTimer timer;
-        if (plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full) refiner_->reset(lights_);
         // Only the frame's spare time: what the period leaves after this
         // frame's cone tracing and the publishing of a refined frame.
         const double period_ms = 1000.0 / options_.fps;
         const double used_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
-        const double budget = std::min(options_.refine_ms, period_ms - used_ms - publish_ms_);
+        double budget = std::min(options_.refine_ms, period_ms - used_ms - publish_ms_);
+        if (refiner_->engine() == RefineEngine::Cpu) budget = background_publish_budget(budget);
         last_refine_ = refiner_->refine(lights_, budget, baker_->marker().markmap(), plan.mark_visible, &timer);
         last_resolved_ = 0;
         if (last_refine_.paths > 0 || last_.marked > 0) {
@@ -291,19 +295,37 @@ void RenderServer::frame() {
             st.cpu_ms += t.cpu_ms;
             st.gpu_ms += t.gpu_ms;
             st.runs += t.runs;
-            if (name == "refine_resolve" || name == "dilate") resolve_ms += t.cpu_ms;
+            if (name == "refine_pool" || name == "refine_resolve" || name == "dilate") resolve_ms += t.cpu_ms;
         }
+        // The CPU engine's refine call is the copy of its sums: part of publishing.
+        if (refiner_->engine() == RefineEngine::Cpu) resolve_ms += last_refine_.ms;
     }
-    if (!net_ || net_->client_count() == 0) return;
+    const bool measure_publish = refined && last_.marked == 0;
+    const auto note_publish = [&](double ms) { publish_ms_ = publish_ms_ <= 0.0 ? ms : 0.8 * publish_ms_ + 0.2 * ms; };
+    if (!net_ || net_->client_count() == 0) {
+        if (measure_publish) note_publish(resolve_ms);
+        return;
+    }
     const bool changed = last_.marked > 0 || refined;
     const auto publish_start = std::chrono::steady_clock::now();
     if (options_.per_client_specular) send_per_client_frames(changed);
     else send_shared_frame(changed);
-    if (refined && last_.marked == 0) {
-        const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - publish_start).count() + resolve_ms;
-        publish_ms_ = publish_ms_ <= 0.0 ? ms : 0.8 * publish_ms_ + 0.2 * ms;
-    }
+    if (measure_publish)
+        note_publish(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - publish_start).count() + resolve_ms);
+}
+
+double RenderServer::background_publish_budget(double spare_ms) {
+    // The CPU engine traces whatever the frame does; what costs the frame is
+    // taking its sums and publishing them (resolve, dilation, encoding). So a
+    // frame publishes after a pause of kPublishPause times that cost, whether
+    // or not it has spare time (publishing then takes at most 1 / (1 +
+    // kPublishPause) of the machine, the rest is left to the paths; and the
+    // paths show during a light change's long fill on a slow GL too).
+    const auto now = std::chrono::steady_clock::now();
+    const double pause_s = std::min(kMaxPublishPauseS, kPublishPause * publish_ms_ / 1000.0);
+    if (now - last_background_publish_ < std::chrono::duration<double>(pause_s)) return 0.0;
+    last_background_publish_ = now;
+    return std::max(spare_ms, 1.0);
 }
 
 void RenderServer::close_all(int code, const std::string& reason) {

@@ -110,6 +110,7 @@ public:
     // What clients get: the refiner's output with refinement on, else the cone tracer's lightmap.
     GLuint published_lightmap() const { return refiner_ ? refiner_->output() : baker_->lightmap(); }
     const LightmapRefiner* refiner() const { return refiner_.get(); }
+    LightmapRefiner* refiner() { return refiner_.get(); }
     const RefineStats& last_refine() const { return last_refine_; }
     std::size_t last_resolved() const { return last_resolved_; }   // texels the last frame re-published
     // Whether the last frame changed what clients get (a frame would be sent).
@@ -149,6 +150,7 @@ private:
     void send_stats();
     void check_files();
     void check_gpu();
+    double background_publish_budget(double spare_ms);   // the CPU engine's: > 0 when this frame publishes its sums
     [[noreturn]] void fail(const std::string& why);
     double now() const;
 
@@ -162,6 +164,8 @@ private:
     RefineStats last_refine_;
     std::size_t last_resolved_ = 0;    // texels the last frame's resolve re-published
     double publish_ms_ = 0.0;          // resolve + encode of a refined frame, measured (the budget leaves room for it)
+    std::chrono::steady_clock::time_point last_background_publish_{};
+    static constexpr double kPublishPause = 9.0, kMaxPublishPauseS = 1.0;
     UpdateScheduler scheduler_;
     std::unique_ptr<LightmapEncoder> shared_encoder_;   // broadcast mode only
     std::string codec_string_;

@@ -143,6 +143,8 @@ int run_bench_refine(int argc, char** argv) {
     server.frame();
 
     const auto measure = [&](double t, double kbps) {
+        // The CPU engine's workers would trace on while this measures, off the clock.
+        server.refiner()->pause_background(true);
         CurvePoint p;
         p.t_s = t;
         p.kbps = kbps;
@@ -155,6 +157,7 @@ int run_bench_refine(int argc, char** argv) {
         p.open_texels = server.last_refine().open;
         log_info("refine: t ", p.t_s, " s, relative RMSE ", p.relative_rmse, " (cone tracer ", p.vct_relative_rmse, "), mean ratio ",
                  p.mean_ratio, ", ", p.samples_per_texel, " paths per texel, ", p.kbps, " kbit/s");
+        server.refiner()->pause_background(false);
         return p;
     };
 

@@ -1,0 +1,82 @@
+// Progressive refinement, between tracing and publishing (gi/lightmap_refiner.h):
+// an open texel pools its neighbours' paths with its own, so that a texel
+// with few paths has the noise of many. A neighbour counts when it lies on
+// the same surface (normals agree; within the window its world distance
+// matches its atlas distance and it stays in the texel's plane) and its mean
+// agrees with the texel's within u_filter_sigmas of their combined standard
+// error, by a Gaussian weight. That test tightens as the errors shrink, so
+// the pooling fades out where it would bias (gradients, contact shadows);
+// a converged texel publishes its own paths alone (refine_resolve.comp).
+// Runs only when the sums changed; the resolve of every frame reads its result.
+#include "gi/refine_state.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
+layout(std430, binding = 18) readonly buffer LcMoments { vec4 lc_moments[]; };
+layout(std430, binding = 20) writeonly buffer LcPooled { vec4 lc_pooled[]; };
+
+layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
+layout(binding = 6) uniform sampler2D u_tsg_normal;
+layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
+
+uniform int u_resolution;
+uniform int u_filter_radius;    // texels; 0: each texel its own paths only
+uniform float u_filter_sigmas;  // neighbours whose mean differs by more standard errors count less
+
+// Squared standard error of a texel's mean luminance (the spread at least the floor).
+float lc_mean_se2(vec4 sum, vec4 mom) {
+    float n = sum.w;
+    float mean = mom.x / n;
+    float var = max(max(0.0, (mom.y - n * mean * mean) / max(n - 1.0, 1.0)), u_floor * u_floor);
+    return var / n;
+}
+
+// The texel's paths pooled with its neighbours': RGB sum + weighted path count.
+vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
+    vec4 pooled = sum;
+    if (u_filter_radius <= 0 || sum.w < 2.0) return pooled;
+    vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
+    vec3 nrm = texelFetch(u_tsg_normal, t, 0).xyz;
+    // The world size of one texel here: the nearest valid 4-neighbour on the same surface.
+    float h = 1e30;
+    for (int k = 0; k < 4; ++k) {
+        ivec2 o = ivec2(k == 0 ? 1 : k == 1 ? -1 : 0, k == 2 ? 1 : k == 3 ? -1 : 0);
+        ivec2 q = t + o;
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(u_resolution)))) continue;
+        vec4 pq = texelFetch(u_tsg_position, q, 0);
+        if (pq.w > 0.0 && dot(texelFetch(u_tsg_normal, q, 0).xyz, nrm) > 0.95) h = min(h, length(pq.xyz - p));
+    }
+    if (h >= 1e29 || h <= 0.0) return pooled;
+    float mean = mom.x / sum.w;
+    float se2 = lc_mean_se2(sum, mom);
+    for (int dy = -u_filter_radius; dy <= u_filter_radius; ++dy)
+        for (int dx = -u_filter_radius; dx <= u_filter_radius; ++dx) {
+            ivec2 q = t + ivec2(dx, dy);
+            if ((dx == 0 && dy == 0) || any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(u_resolution)))) continue;
+            int j = imageLoad(u_texel_map, q).r;
+            if (j < 0) continue;
+            vec4 sj = lc_sum[j];
+            vec4 mj = lc_moments[j];
+            if (sj.w < 2.0 || lc_refine_buried(sj, mj)) continue;
+            vec3 d = texelFetch(u_tsg_position, q, 0).xyz - p;
+            float atlas = length(vec2(dx, dy));
+            if (length(d) > 1.5 * atlas * h || abs(dot(d, nrm)) > 0.25 * atlas * h) continue;
+            if (dot(texelFetch(u_tsg_normal, q, 0).xyz, nrm) < 0.9) continue;
+            float diff = mj.x / sj.w - mean;
+            float z2 = diff * diff / (u_filter_sigmas * u_filter_sigmas * (se2 + lc_mean_se2(sj, mj)));
+            float w = exp(-0.5 * z2);
+            pooled += w * sj;
+        }
+    return pooled;
+}
+
+void main() {
+    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(t, ivec2(u_resolution)))) return;
+    int i = imageLoad(u_texel_map, t).r;
+    if (i < 0) return;
+    vec4 sum = lc_sum[i];
+    vec4 mom = lc_moments[i];
+    lc_pooled[i] = sum.w > 0.0 && !lc_refine_closed(sum, mom) && !lc_refine_buried(sum, mom) ? lc_pool(t, sum, mom) : sum;
+}
