@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -118,9 +120,14 @@ std::vector<std::uint32_t> CpuRefineWorker::open_list() {
 }
 
 void CpuRefineWorker::run(bool spare) {
-    // Nice 19: under Linux's scheduler such a thread gets about 1.5 % of a
-    // core that a normal one wants, and all of an idle one.
-    if (spare) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+    // SCHED_IDLE: Linux runs such a thread only on a core nothing else wants
+    // and preempts it at once (the GL driver's threads wait on each other, so
+    // even nice 19's small share would stall them); nice 19 where refused.
+    if (spare) {
+        sched_param none{};
+        if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &none) != 0)
+            setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+    }
     std::vector<TexelPathSampler::Sums> local;
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {

@@ -33,7 +33,7 @@ bool refine_texel_closed(const TexelPathSampler::Sums& sums, const CpuRefineRule
 
 class CpuRefineWorker {
 public:
-    // `threads` at normal priority, then `spare_threads` at the lowest, which
+    // `threads` at normal priority, then `spare_threads` at the lowest (SCHED_IDLE), which
     // trace only on time the rest of the process (and the GL driver) leaves idle.
     CpuRefineWorker(const Scene& scene, int resolution, int threads, int spare_threads = 0, int max_bounces = 16,
                     int roulette_from = 3, std::uint64_t seed = 1);

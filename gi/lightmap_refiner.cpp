@@ -75,7 +75,9 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
                                                  options.tracer.roulette_from, options.tracer.seed);
         if (cpu_->texel_count() != tracer_.texel_count()) throw std::logic_error("refinement: CPU and GPU texel sets differ");
     }
-    log_info("refinement: ", to_string(engine_), " engine", engine_ == RefineEngine::Cpu ? cat(", ", cpu_->threads(), " threads + ", cpu_->spare_threads(), " at the lowest priority") : "");
+    log_info("refinement: ", to_string(engine_), " engine",
+             engine_ == RefineEngine::Cpu ? cat(", ", cpu_->threads(), " threads + ", cpu_->spare_threads(), " at the lowest priority")
+                                          : "");
     tracer_.reset();
 }
 
@@ -144,8 +146,8 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
                            resolution_, 1);
         have_visible_ = true;
     }
-    // The CPU engine traces in the background; a frame without spare time
-    // only skips publishing its sums.
+    // The CPU engine traces in the background; a call without a budget
+    // (a frame that does not publish) only reads its counts.
     if (cpu_) {
         if (budget_paths > 0) return refine_on_cpu(visible, visible_fresh);
         stats.open = cpu_->open_texels();

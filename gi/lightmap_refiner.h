@@ -48,7 +48,9 @@ struct RefineOptions {
     // An open texel pools the paths of neighbours within this many texels on
     // the same surface whose means agree with its own (shaders/refine_resolve.comp); 0 = off.
     int filter_radius = 2;
-    double filter_sigmas = 2.0;    // the agreement: a neighbour differing by this many standard errors counts e^-1/2
+    // The agreement: a neighbour differing by this many combined standard errors counts
+    // e^-1/2. Measured (docs/refinement.md): 2 pooled more on smooth scenes but biased detailed ones.
+    double filter_sigmas = 1.0;
     int dilate = 4;                // dilation steps of the published lightmap
     PathTracerOptions tracer;
 };

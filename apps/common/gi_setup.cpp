@@ -59,6 +59,9 @@ void add_refine_options(ArgParser& args) {
         .option("--refine-filter", "R",
                 "refinement: an open texel pools the paths of neighbours within R texels on the same surface\n"
                 "whose means agree with its own within their standard errors (0 = off; converged texels never)", "2")
+        .option("--refine-filter-sigmas", "K",
+                "refinement: the agreement: a neighbour whose mean differs from the texel's by K combined\n"
+                "standard errors counts e^-1/2 (smaller: less pooling, less bias)", "1")
         .option("--refine-blend", "on|off",
                 "refinement: publish the inverse-variance blend of the cone-traced and path-traced values\n"
                 "(off: the path-traced mean alone, noisy at first; for comparisons)", "on");
@@ -76,6 +79,8 @@ RefineOptions refine_options_from_args(const ArgParser& args) {
     else throw UsageError("--refine-engine must be auto, gpu or cpu");
     o.cpu_threads = parse_int("--refine-threads", args.require("--refine-threads"), 0, 1024);
     o.filter_radius = parse_int("--refine-filter", args.require("--refine-filter"), 0, 8);
+    o.filter_sigmas = parse_float("--refine-filter-sigmas", args.require("--refine-filter-sigmas"));
+    if (!(o.filter_sigmas > 0.0 && o.filter_sigmas <= 100.0)) throw UsageError("--refine-filter-sigmas must be in (0, 100]");
     const std::string blend = args.require("--refine-blend");
     if (blend != "on" && blend != "off") throw UsageError("--refine-blend must be on or off");
     o.blend = blend == "on";

@@ -273,7 +273,7 @@ void RenderServer::frame() {
     ++frames_computed_;
     if (last_.strategy != Strategy::Idle)
         log_debug("server frame: ", to_string(last_.strategy), ", ", last_.marked, " texels marked");
-    bool refined = false;
+    bool refined = false, published_background = false;
     double resolve_ms = 0.0;
     if (refiner_) {
         StageTimer timer;
@@ -282,7 +282,9 @@ void RenderServer::frame() {
         const double period_ms = 1000.0 / options_.fps;
         const double used_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
         double budget = std::min(options_.refine_ms, period_ms - used_ms - publish_ms_);
-        if (refiner_->engine() == RefineEngine::Cpu) budget = background_publish_budget(budget);
+        const bool background = refiner_->engine() == RefineEngine::Cpu;
+        if (background) budget = background_publish_budget(budget, events.camera_moved);
+        const auto refine_start = std::chrono::steady_clock::now();
         last_refine_ = refiner_->refine(lights_, budget, baker_->marker().markmap(), plan.mark_visible, &timer);
         last_resolved_ = 0;
         if (last_refine_.paths > 0 || last_.marked > 0) {
@@ -297,13 +299,22 @@ void RenderServer::frame() {
             st.runs += t.runs;
             if (name == "refine_pool" || name == "refine_resolve" || name == "dilate") resolve_ms += t.cpu_ms;
         }
-        // The CPU engine's refine call is the copy of its sums: part of publishing.
-        if (refiner_->engine() == RefineEngine::Cpu) resolve_ms += last_refine_.ms;
+        if (background && budget > 0.0) {
+            // The CPU engine's whole publish: the copy of its sums, pooling,
+            // resolve and dilation, finished (a software GL runs it on the
+            // cores the paths want).
+            glFinish();
+            resolve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - refine_start).count();
+            published_background = true;
+            log_debug("refinement: published the cpu engine's sums in ", resolve_ms, " ms");
+        }
     }
-    const bool measure_publish = refined && last_.marked == 0;
+    const bool measure_publish = (refined && last_.marked == 0) || published_background;
     const auto note_publish = [&](double ms) { publish_ms_ = publish_ms_ <= 0.0 ? ms : 0.8 * publish_ms_ + 0.2 * ms; };
     if (!net_ || net_->client_count() == 0) {
-        if (measure_publish) note_publish(resolve_ms);
+        // Without clients only the CPU engine's publishing is measured: the gpu
+        // engine's budget leaves room for encoding and sending, which do not happen.
+        if (published_background) note_publish(resolve_ms);
         return;
     }
     const bool changed = last_.marked > 0 || refined;
@@ -314,15 +325,18 @@ void RenderServer::frame() {
         note_publish(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - publish_start).count() + resolve_ms);
 }
 
-double RenderServer::background_publish_budget(double spare_ms) {
+double RenderServer::background_publish_budget(double spare_ms, bool viewer_moved) {
     // The CPU engine traces whatever the frame does; what costs the frame is
-    // taking its sums and publishing them (resolve, dilation, encoding). So a
-    // frame publishes after a pause of kPublishPause times that cost, whether
-    // or not it has spare time (publishing then takes at most 1 / (1 +
-    // kPublishPause) of the machine, the rest is left to the paths; and the
-    // paths show during a light change's long fill on a slow GL too).
+    // copying its sums and publishing them (pooling, resolve, dilation,
+    // encoding). So a frame publishes only after a pause of kPublishPause
+    // times that cost (publishing takes at most 1 / (1 + kPublishPause) of the
+    // machine, the rest is left to the paths). While a viewer moves, its
+    // cadence comes first: only a frame with that much spare time publishes.
+    // Otherwise spare time or not (a light change's long fill on a slow GL,
+    // whose frames never have any, shows the paths as they come).
+    if (viewer_moved && spare_ms <= 0.0) return 0.0;
     const auto now = std::chrono::steady_clock::now();
-    const double pause_s = std::min(kMaxPublishPauseS, kPublishPause * publish_ms_ / 1000.0);
+    const double pause_s = kPublishPause * publish_ms_ / 1000.0;
     if (now - last_background_publish_ < std::chrono::duration<double>(pause_s)) return 0.0;
     last_background_publish_ = now;
     return std::max(spare_ms, 1.0);

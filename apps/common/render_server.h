@@ -150,7 +150,8 @@ private:
     void send_stats();
     void check_files();
     void check_gpu();
-    double background_publish_budget(double spare_ms);   // the CPU engine's: > 0 when this frame publishes its sums
+    // The CPU engine's: > 0 when this frame publishes its sums.
+    double background_publish_budget(double spare_ms, bool viewer_moved);
     [[noreturn]] void fail(const std::string& why);
     double now() const;
 
@@ -165,7 +166,7 @@ private:
     std::size_t last_resolved_ = 0;    // texels the last frame's resolve re-published
     double publish_ms_ = 0.0;          // resolve + encode of a refined frame, measured (the budget leaves room for it)
     std::chrono::steady_clock::time_point last_background_publish_{};
-    static constexpr double kPublishPause = 9.0, kMaxPublishPauseS = 1.0;
+    static constexpr double kPublishPause = 9.0;
     UpdateScheduler scheduler_;
     std::unique_ptr<LightmapEncoder> shared_encoder_;   // broadcast mode only
     std::string codec_string_;
