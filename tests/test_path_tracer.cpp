@@ -120,30 +120,45 @@ TEST_CASE("gpu path tracer: agrees with the Embree reference on the Cornell box,
 // Not part of ./scripts/test (the suite needs no ../shared): run by hand with
 // LIGHTCAST_SHARED_SCENES=../shared/scenes ./build/bin/lc_tests "[pathtracer-shared]"
 // (docs/refinement.md has the result).
-TEST_CASE("gpu path tracer: agrees with the Embree reference on Sponza, texel by texel", "[.][pathtracer-shared]") {
+namespace {
+
+// The GPU tracer against Embree on a scene of ../shared/scenes (LIGHTCAST_SHARED_SCENES).
+void check_shared_scene_agreement(const std::string& file, const std::string& light, int resolution, int paths) {
     const char* dir = std::getenv("LIGHTCAST_SHARED_SCENES");
     if (!dir) {
         WARN("LIGHTCAST_SHARED_SCENES is not set: skipped");
         return;
     }
     test::gl_context();
-    Scene scene = load_scene(std::string(dir) + "/sponza/sponza.gltf");
-    scene.lights.push_back(parse_light_spec("directional dir=0.2,-1,0.3 intensity=4"));
-    scene = atlased(scene, 256);
+    Scene scene = load_scene(std::string(dir) + "/" + file);
+    if (!light.empty()) scene.lights.push_back(parse_light_spec(light));
+    scene = atlased(scene, resolution);
     LightSet lights(1024);
     GpuScene gpu_scene(scene);
     lights.update(gpu_scene, scene.lights);
-    GpuPathTracer tracer(scene, 256);
-    tracer.trace_all(lights, 64);
+    GpuPathTracer tracer(scene, resolution);
+    tracer.trace_all(lights, paths);
     ReferenceOptions ro;
-    ro.lightmap = 256;
-    ro.spp = 64;
+    ro.lightmap = resolution;
+    ro.spp = paths;
     ro.seed = 3;
     const ReferenceResult ref = trace_reference(scene, ro);
     const Agreement a = compare(tracer, ref);
-    std::cout << "gpu vs embree, sponza 256^2 at 64 paths: mean " << a.gpu_mean << " vs " << a.ref_mean << " (SE of the difference "
-              << a.se_mean << "), texels within 3 combined SE " << a.within3 << " of " << a.texels << ", truncated paths "
-              << tracer.truncated_paths() << " of " << tracer.paths_dispatched() << "\n";
+    std::cout << "gpu vs embree, " << file << " " << resolution << "^2 at " << paths << " paths: mean " << a.gpu_mean << " vs "
+              << a.ref_mean << " (SE of the difference " << a.se_mean << "), texels within 3 combined SE " << a.within3 << " of "
+              << a.texels << ", truncated paths " << tracer.truncated_paths() << " of " << tracer.paths_dispatched() << "\n";
+    REQUIRE(a.texels > 300);
     CHECK(std::abs(a.gpu_mean - a.ref_mean) < 4.0 * a.se_mean);
     CHECK(a.within3 > 0.95);
+}
+
+}  // namespace
+
+TEST_CASE("gpu path tracer: agrees with the Embree reference on Sponza, texel by texel", "[.][pathtracer-shared]") {
+    check_shared_scene_agreement("sponza/sponza.gltf", "directional dir=0.2,-1,0.3 intensity=4", 256, 64);
+}
+
+// The shared Cornell box, lit by its emissive quad alone: the emitter NEE on a glTF of another origin.
+TEST_CASE("gpu path tracer: agrees with the Embree reference on the shared Cornell box", "[.][pathtracer-shared]") {
+    check_shared_scene_agreement("cornell-box/CornellBox-Original.gltf", "", 64, 256);
 }
