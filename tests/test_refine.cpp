@@ -6,7 +6,6 @@
 #include "engine/scene_loader.h"
 #include "gi/lightmap_refiner.h"
 #include "tests/gi_fixture.h"
-#include "tests/temp_dir.h"
 
 #include <catch2/catch.hpp>
 
@@ -33,6 +32,17 @@ RefineOptions quick_options(RefineEngine engine = RefineEngine::Gpu) {
     o.target_rel_se = 0.1;   // converges in seconds at 32^2 on llvmpipe
     o.min_paths = 16;
     o.max_paths = 4096;
+    return o;
+}
+
+// An in-process server (no network) at the tests' size, refining with `engine`.
+RenderServerOptions server_options(RefineEngine engine) {
+    RenderServerOptions o;
+    o.listen = false;
+    o.bake.lightmap = kLightmap;
+    o.bake.voxels = 32;
+    o.refine = true;
+    o.refine_options = quick_options(engine);
     return o;
 }
 
@@ -217,19 +227,10 @@ TEST_CASE("refinement: after a reset the cone-traced value shows at once; refine
 
 TEST_CASE("refinement in the server: refines, resets on a light edit, and sends nothing once converged", "[refine][server]") {
     test::gl_context();
-    test::TempDir dir;
-    Scene scene = load_scene("builtin:cornell");
-    AtlasOptions atlas;
-    atlas.resolution = kLightmap;
-    atlas_scene(scene, atlas);
-    RenderServerOptions o;
-    o.listen = false;
-    o.bake.lightmap = kLightmap;
-    o.bake.voxels = 32;
+    RenderServerOptions o = server_options(RefineEngine::Gpu);
     o.fps = 2.0;            // a long period: the budget, not the period, bounds refinement
-    o.refine = true;
     o.refine_ms = 400.0;
-    o.refine_options = quick_options();
+    const Scene scene = test::atlased(load_scene("builtin:cornell"), kLightmap);   // the server keeps a reference
     RenderServer server(scene, o);
     REQUIRE(server.refiner());
     int frames = 0;
@@ -358,17 +359,9 @@ TEST_CASE("refinement: pooling neighbours' paths lowers the error at few paths p
 
 TEST_CASE("refinement in the server, CPU engine: paths are published even when no frame has spare time", "[refine][server]") {
     test::gl_context();
-    Scene scene = load_scene("builtin:cornell");
-    AtlasOptions atlas;
-    atlas.resolution = kLightmap;
-    atlas_scene(scene, atlas);
-    RenderServerOptions o;
-    o.listen = false;
-    o.bake.lightmap = kLightmap;
-    o.bake.voxels = 32;
+    RenderServerOptions o = server_options(RefineEngine::Cpu);
     o.fps = 1000.0;         // a 1 ms period: every frame is over it (a slow GL's light-change fill)
-    o.refine = true;
-    o.refine_options = quick_options(RefineEngine::Cpu);
+    const Scene scene = test::atlased(load_scene("builtin:cornell"), kLightmap);   // the server keeps a reference
     RenderServer server(scene, o);
     REQUIRE(server.refiner()->engine() == RefineEngine::Cpu);
     const auto start = std::chrono::steady_clock::now();
