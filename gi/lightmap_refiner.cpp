@@ -150,9 +150,7 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
     // (a frame that does not publish) only reads its counts.
     if (cpu_) {
         if (budget_paths > 0) return refine_on_cpu(visible, visible_fresh);
-        stats.open = cpu_->open_texels();
-        stats.visible_open = cpu_->visible_open_texels();
-        stats.closed = tracer_.texel_count() - std::min(stats.open, tracer_.texel_count());
+        count_cpu_texels(stats);
         stats.converged = converged_;
         return stats;
     }
@@ -207,6 +205,12 @@ RefineStats LightmapRefiner::refine_paths(const LightSet& lights, std::size_t bu
     return stats;
 }
 
+void LightmapRefiner::count_cpu_texels(RefineStats& stats) const {
+    stats.open = cpu_->open_texels();
+    stats.visible_open = cpu_->visible_open_texels();
+    stats.closed = tracer_.texel_count() - std::min(stats.open, tracer_.texel_count());
+}
+
 RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
     RefineStats stats;
     const auto start = std::chrono::steady_clock::now();
@@ -233,9 +237,7 @@ RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
     stats.paths = std::size_t(paths >= cpu_paths_seen_ ? paths - cpu_paths_seen_ : paths);
     cpu_paths_seen_ = paths;
     paths_since_reset_ = paths;
-    stats.open = cpu_->open_texels();
-    stats.visible_open = cpu_->visible_open_texels();
-    stats.closed = tracer_.texel_count() - std::min(stats.open, tracer_.texel_count());
+    count_cpu_texels(stats);
     if (was_converged && stats.paths == 0 && !converged_) {
         converged_ = true;
         log_info("refinement: converged after ", paths, " paths (", double(paths) / double(tracer_.texel_count()), " per texel)");

@@ -121,6 +121,7 @@ public:
 private:
     void measure_vct_error(GLuint vct);
     RefineStats refine_on_cpu(GLuint visible, bool visible_fresh);
+    void count_cpu_texels(RefineStats& stats) const;   // open / visible open / closed, from the worker
     void pool(const TexelGBuffer& tsg, StageTimer* timer);   // shaders/refine_pool.comp, when the sums changed
     void set_state_uniforms(const Program& program) const;   // shaders/gi/refine_state.glsl
     CpuRefineRule stop_rule() const { return {options_.target_rel_se, floor_, options_.min_paths, options_.max_paths}; }

@@ -24,13 +24,8 @@ uniform int u_resolution;
 uniform int u_filter_radius;    // texels; 0: each texel its own paths only
 uniform float u_filter_sigmas;  // neighbours whose mean differs by more standard errors count less
 
-// Squared standard error of a texel's mean luminance (the spread at least the floor).
-float lc_mean_se2(vec4 sum, vec4 mom) {
-    float n = sum.w;
-    float mean = mom.x / n;
-    float var = max(max(0.0, (mom.y - n * mean * mean) / max(n - 1.0, 1.0)), u_floor * u_floor);
-    return var / n;
-}
+// Squared standard error of a texel's mean luminance.
+float lc_mean_se2(vec4 sum, vec4 mom) { return lc_refine_variance(sum, mom) / sum.w; }
 
 // The texel's paths pooled with its neighbours': RGB sum + weighted path count.
 vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {

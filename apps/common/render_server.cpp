@@ -339,7 +339,7 @@ double RenderServer::background_publish_budget(double spare_ms, bool viewer_move
     const double pause_s = kPublishPause * publish_ms_ / 1000.0;
     if (now - last_background_publish_ < std::chrono::duration<double>(pause_s)) return 0.0;
     last_background_publish_ = now;
-    return std::max(spare_ms, 1.0);
+    return std::max(spare_ms, 1.0);   // any positive budget: the CPU engine's refine call only publishes
 }
 
 void RenderServer::close_all(int code, const std::string& reason) {

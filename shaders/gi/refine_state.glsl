@@ -12,19 +12,23 @@ uniform float u_floor;          // luminance floor of the relative error
 // sum: RGB sum + paths; mom: sum Y, sum Y^2, first hits on back faces, non-finite paths.
 bool lc_refine_buried(vec4 sum, vec4 mom) { return 2.0 * mom.z > sum.w + mom.w; }
 
+// The per-path variance of the luminance, at least the floor squared: a
+// texel whose few paths all found nothing has a sample variance of 0, which
+// is no evidence (on Sponza 2162 texels closed at 0 after 16 paths, the
+// reference has 0.0017 there). Dark texels so take 1 / target^2 paths.
+float lc_refine_variance(vec4 sum, vec4 mom) {
+    float n = sum.w;
+    float mean = mom.x / n;
+    return max(max(0.0, (mom.y - n * mean * mean) / max(n - 1.0, 1.0)), u_floor * u_floor);
+}
+
 bool lc_refine_closed(vec4 sum, vec4 mom) {
     float n = sum.w;
     if (n < u_min_paths) return false;
     // Buried (inside geometry) is decided on 4x the minimum: a texel near
     // half its first hits on back faces flips between the two on few paths.
     if ((lc_refine_buried(sum, mom) && n >= 4.0 * u_min_paths) || n >= u_max_paths) return true;
-    float mean = mom.x / n;
-    // The per-path spread counts as at least the floor: a texel whose few
-    // paths all found nothing has a sample variance of 0, which is no
-    // evidence (on Sponza 2162 texels closed at 0 after 16 paths, the
-    // reference has 0.0017 there). Dark texels so take 1 / target^2 paths.
-    float var = max(max(0.0, (mom.y - n * mean * mean) / (n - 1.0)), u_floor * u_floor);
-    return sqrt(var / n) <= u_target_rel_se * max(mean, u_floor);
+    return sqrt(lc_refine_variance(sum, mom) / n) <= u_target_rel_se * max(mom.x / n, u_floor);
 }
 
 #endif
