@@ -70,12 +70,35 @@ Scene make_cornell() {
     return s;
 }
 
+// The Cornell box with glossy surfaces, for the specular part (issue 14's
+// test scene): a polished white floor (dielectric, roughness 0.2) and a
+// brushed metal tall block (silver-like, metallic, roughness 0.35); the rest
+// as in builtin:cornell.
+Scene make_cornell_glossy() {
+    Scene s = make_cornell();
+    s.source = "builtin:cornell-glossy";
+    Material floor = diffuse("polished-floor", {0.73f, 0.73f, 0.73f});
+    floor.roughness = 0.2f;
+    Material metal = diffuse("metal", {0.91f, 0.92f, 0.92f});
+    metal.metallic = 1.0f;
+    metal.roughness = 0.35f;
+    const int floor_index = static_cast<int>(s.materials.size());
+    s.materials.push_back(floor);
+    s.materials.push_back(metal);
+    for (Mesh& m : s.meshes) {
+        if (m.name == "floor") m.material = floor_index;
+        if (m.name == "tall-block") m.material = floor_index + 1;
+    }
+    return s;
+}
+
 }  // namespace
 
-std::vector<std::string> builtin_scene_names() { return {"cornell"}; }
+std::vector<std::string> builtin_scene_names() { return {"cornell", "cornell-glossy"}; }
 
 Scene make_builtin_scene(std::string_view name) {
     if (name == "cornell") return make_cornell();
+    if (name == "cornell-glossy") return make_cornell_glossy();
     std::string known;
     for (const std::string& n : builtin_scene_names()) known += " builtin:" + n;
     throw SceneError(cat("builtin:", name, ": no such built-in scene (known:", known, ")"));

@@ -16,7 +16,8 @@ struct DirectRendererOptions {
 };
 
 // What a render writes (the --aov flag).
-enum class RenderOutput { Combined, Direct, Indirect, Albedo };
+// IndirectSpecular and IndirectDiffuse split Indirect (bench views).
+enum class RenderOutput { Combined, Direct, Indirect, Albedo, IndirectSpecular, IndirectDiffuse };
 
 // Indirect light for the forward pass. The renderer calls bind() before
 // drawing; the GI passes implement it (gi/), so engine/ needs no GI code.

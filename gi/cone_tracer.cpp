@@ -1,5 +1,8 @@
 #include "gi/cone_tracer.h"
 
+#include <glm/matrix.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -27,6 +30,34 @@ float diffuse_cone_tan(const ConeOptions& o) {
     return std::tan(std::acos(std::max(cos_half, -1.0f)));
 }
 
+const char* to_string(SpecularMode mode) { return mode == SpecularMode::Directional ? "directional" : "view"; }
+
+SpecularMode parse_specular_mode(const std::string& text) {
+    if (text == "view") return SpecularMode::View;
+    if (text == "directional") return SpecularMode::Directional;
+    throw std::invalid_argument("specular mode '" + text + "': expected view or directional");
+}
+
+glm::mat3 directional_fit_matrix(const std::vector<glm::vec4>& cones) {
+    // The scatter of the cone directions around their mean (solid-angle
+    // weights, normalised), inverted; the small ridge keeps a one- or
+    // two-cone set invertible and gives its unmeasured components no gradient.
+    glm::vec3 mean(0.0f);
+    float total = 0.0f;
+    for (const glm::vec4& c : cones) {
+        mean += c.w * glm::vec3(c);
+        total += c.w;
+    }
+    mean /= std::max(total, 1e-8f);
+    glm::mat3 scatter(0.0f);
+    for (const glm::vec4& c : cones) {
+        const glm::vec3 x = glm::vec3(c) - mean;
+        scatter += c.w * glm::outerProduct(x, x);
+    }
+    scatter /= std::max(total, 1e-8f);
+    return glm::inverse(scatter + glm::mat3(1e-3f));
+}
+
 void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options,
                        const RadianceVolume& radiance) {
     program.set("u_grid_origin", grid.origin);
@@ -39,6 +70,8 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     program.set("u_cone_count", static_cast<int>(cones.size()));
     program.set("u_cone_tan", diffuse_cone_tan(options));
     glProgramUniform4fv(program.id(), program.location("u_cones"), static_cast<GLsizei>(cones.size()), &cones[0][0]);
+    const glm::mat3 fit = directional_fit_matrix(cones);
+    glProgramUniformMatrix3fv(program.id(), program.location("u_l1_fit"), 1, GL_FALSE, &fit[0][0]);
     glBindTextureUnit(4, radiance.base);
     glBindTextureUnit(22, radiance.base_back);
     glBindTextureUnit(23, radiance.side_axis);
@@ -84,18 +117,20 @@ ConeTracer::Counts ConeTracer::listed() const {
 
 void ConeTracer::run(const TexelGBuffer& tsg, const RadianceVolume& radiance, const AreaLightSet& area_lights,
                      GLuint lightmap, GLuint stale, int parts, const glm::vec3& camera_position,
-                     const ConeOptions& options, StageTimer* timer, const char* stage_name) {
+                     const ConeOptions& options, StageTimer* timer, const char* stage_name, GLuint direction) {
     StageScope stage(timer, stage_name);
     trace_program_.use();
     set_cone_uniforms(trace_program_, grid_, options, radiance);
     trace_program_.set("u_parts", parts);
     trace_program_.set("u_camera_position", camera_position);
+    trace_program_.set("u_directional", direction ? 1 : 0);
     tsg.bind();
     area_lights.bind();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
     glBindImageTexture(0, lightmap, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
     glBindImageTexture(1, buried_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8);
     glBindImageTexture(2, stale, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8UI);
+    if (direction) glBindImageTexture(3, direction, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, list_.id());
     glDispatchComputeIndirect(0);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);

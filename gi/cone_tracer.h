@@ -11,6 +11,7 @@
 #include "gi/texel_gbuffer.h"
 #include "gi/voxel_grid.h"
 
+#include <string>
 #include <vector>
 
 namespace lc {
@@ -33,7 +34,20 @@ float diffuse_cone_tan(const ConeOptions& options);
 void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options,
                        const RadianceVolume& radiance);
 
+// Directional specular's least-squares fit of the cones' luminance (the
+// u_l1_fit uniform of shaders/gi/cone_trace.glsl): the inverse of their
+// normalised solid-angle scatter around their mean direction, tangent space.
+glm::mat3 directional_fit_matrix(const std::vector<glm::vec4>& cones);
+
 enum ConeParts : int { kDiffuse = 1, kSpecular = 2 };
+
+// What the lightmap's A holds (docs/gi.md): View = the specular luminance
+// for one eye (the paper; the server traces it per client); Directional =
+// view-independent, A the mean incident luminance plus a gradient texture,
+// computed with the diffuse part, evaluated by every client for its own eye.
+enum class SpecularMode { View, Directional };
+const char* to_string(SpecularMode mode);
+SpecularMode parse_specular_mode(const std::string& text);   // "view" | "directional"; throws std::invalid_argument
 
 class ConeTracer {
 public:
@@ -49,11 +63,13 @@ public:
 
     // Computes `parts` of the listed texels that need them into `lightmap`
     // (RGBA16F); clears `stale` (R8UI) where diffuse was computed. The
-    // diffuse part adds the analytic light of `area_lights`.
+    // diffuse part adds the analytic light of `area_lights`. With a
+    // `direction` texture (RGBA16F) the diffuse part also writes the
+    // directional specular: A and the gradient into `direction`.
     void run(const TexelGBuffer& tsg, const RadianceVolume& radiance, const AreaLightSet& area_lights, GLuint lightmap,
              GLuint stale, int parts,
              const glm::vec3& camera_position, const ConeOptions& options, StageTimer* timer = nullptr,
-             const char* stage = "diffuse");
+             const char* stage = "diffuse", GLuint direction = 0);
 
     GLuint texel_list() const { return list_.id(); }
     GLuint buried() const { return buried_.id(); }   // R8: 1 where every cone starts inside geometry

@@ -14,8 +14,9 @@ Dilation::Dilation(int resolution)
     }
 }
 
-void Dilation::run(const TexelGBuffer& tsg, GLuint buried, GLuint lightmap, int steps, StageTimer* timer) {
-    StageScope stage(timer, "dilate");
+void Dilation::run(const TexelGBuffer& tsg, GLuint buried, GLuint lightmap, int steps, StageTimer* timer,
+                   const char* stage_name) {
+    StageScope stage(timer, stage_name);
     const GLuint groups = (resolution_ + 7) / 8;
     seed_.use();
     seed_.set("u_resolution", resolution_);

@@ -15,7 +15,8 @@ public:
     explicit Dilation(int resolution);
 
     // Dilates `lightmap` in place by `steps` texels.
-    void run(const TexelGBuffer& tsg, GLuint buried, GLuint lightmap, int steps, StageTimer* timer = nullptr);
+    void run(const TexelGBuffer& tsg, GLuint buried, GLuint lightmap, int steps, StageTimer* timer = nullptr,
+             const char* stage = "dilate");
 
 private:
     int resolution_;

@@ -1,17 +1,32 @@
 #include "gi/gi_sources.h"
 
 namespace lc {
+namespace {
 
-LightmapGi::LightmapGi(const FloatImage& image) : owned_(Texture::create(GL_TEXTURE_2D)) {
-    glTextureStorage2D(owned_.id(), 1, GL_RGBA16F, image.width, image.height);
-    glTextureSubImage2D(owned_.id(), 0, 0, 0, image.width, image.height, GL_RGBA, GL_FLOAT, image.rgba.data());
-    glTextureParameteri(owned_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(owned_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(owned_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(owned_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    lightmap_ = owned_.id();
+Texture upload_rgba16f(const FloatImage& image) {
+    Texture t = Texture::create(GL_TEXTURE_2D);
+    glTextureStorage2D(t.id(), 1, GL_RGBA16F, image.width, image.height);
+    glTextureSubImage2D(t.id(), 0, 0, 0, image.width, image.height, GL_RGBA, GL_FLOAT, image.rgba.data());
+    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    return t;
 }
 
-void LightmapGi::bind(const Program&) const { glBindTextureUnit(3, lightmap_); }
+}  // namespace
+
+LightmapGi::LightmapGi(const FloatImage& image, const FloatImage& direction) : owned_(upload_rgba16f(image)) {
+    lightmap_ = owned_.id();
+    if (!direction.rgba.empty()) {
+        owned_direction_ = upload_rgba16f(direction);
+        direction_ = owned_direction_.id();
+    }
+}
+
+void LightmapGi::bind(const Program&) const {
+    glBindTextureUnit(3, lightmap_);
+    if (direction_) glBindTextureUnit(4, direction_);
+}
 
 }  // namespace lc

@@ -30,6 +30,15 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
     glTextureParameteri(lightmap_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     const float zero[4] = {0, 0, 0, 0};
     glClearTexImage(lightmap_.id(), 0, GL_RGBA, GL_FLOAT, zero);
+    if (options.specular == SpecularMode::Directional) {
+        direction_ = Texture::create(GL_TEXTURE_2D);
+        glTextureStorage2D(direction_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
+        glTextureParameteri(direction_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(direction_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(direction_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(direction_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glClearTexImage(direction_.id(), 0, GL_RGBA, GL_FLOAT, zero);
+    }
     glTextureStorage2D(stale_.id(), 1, GL_R8UI, options.lightmap, options.lightmap);
     const GLuint one = 1;
     glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);
@@ -49,19 +58,23 @@ void LightmapBaker::inject(StageTimer* timer) {
 }
 
 void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer) {
+    // Directional specular comes with the diffuse cones; View mode traces A
+    // for the eye in a pass of its own.
+    const GLuint direction = directional() ? direction_.id() : 0;
     tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
-                options_.cones, timer, "diffuse");
+                options_.cones, timer, "diffuse", direction);
     // Bounces splat the whole lightmap into the voxels: only when every texel
     // was just traced (a partial list would bounce a partial lightmap).
     for (int b = 1; all_texels && b < options_.bounces; ++b) {
         inject_bounce(timer);
         tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
-                    options_.cones, timer, "diffuse");
+                    options_.cones, timer, "diffuse", direction);
     }
-    if (specular)
+    if (specular && !directional())
         tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kSpecular, camera_position,
                     options_.cones, timer, "specular");
     dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, timer);
+    if (direction) dilation_.run(tsg_, tracer_.buried(), direction, options_.dilate, timer, "dilate_direction");
 }
 
 BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float)>& progress) {

@@ -34,7 +34,8 @@ struct BakeOptions {
     int area_lights = 8;          // emitters lit analytically (gi/area_light_set.h); 0 = emission only through the voxels
     ConeOptions cones;
     MarkerOptions marker;
-    glm::vec3 camera_position{0.0f};   // view point for the specular part (A) of bake()
+    glm::vec3 camera_position{0.0f};   // view point for the specular part (A) of bake() in View mode
+    SpecularMode specular = SpecularMode::View;   // Directional: A and direction() for every eye
 };
 
 struct BakeStats {
@@ -74,6 +75,10 @@ public:
     void trace_specular(GLuint target, const glm::vec3& eye, StageTimer* timer = nullptr);
 
     GLuint lightmap() const { return lightmap_.id(); }     // RGBA16F, linear filtering
+    // Directional mode: the gradient u of the incident luminance (RGBA16F,
+    // xyz = u, world space; shaders/common/indirect.glsl); 0 in View mode.
+    GLuint direction() const { return direction_.id(); }
+    bool directional() const { return options_.specular == SpecularMode::Directional; }
     FloatImage read_lightmap() const { return read_texture(lightmap_.id()); }   // rows in UV order (v = 0 first)
     FloatImage read_texture(GLuint lightmap_sized_rgba) const;
     const VoxelGrid& grid() const { return grid_; }
@@ -110,7 +115,7 @@ private:
     BounceSplat bounce_;
     Dilation dilation_;
     VrlmMarker marker_;
-    Texture lightmap_, stale_;
+    Texture lightmap_, stale_, direction_;
     bool geometry_ready_ = false;
     // Since the last injection of direct light: bounces splatted, the
     // reflected luminance of each splatted lightmap, the last one splatted.

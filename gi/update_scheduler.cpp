@@ -40,7 +40,7 @@ FramePlan UpdateScheduler::plan(const FrameEvents& e) {
         p.reinject = true;
         p.mark_visible = true;
         p.visible_diffuse = true;
-        p.visible_specular = true;
+        p.visible_specular = options_.view_specular;
         p.stale_all = true;
         fill_cursor_ = 0;
         fill_remaining_ = options_.lightmap;
@@ -65,13 +65,14 @@ FramePlan UpdateScheduler::plan(const FrameEvents& e) {
         // Visible stale texels get their diffuse too when the view changes.
         p.mark_visible = e.camera_moved;
         p.visible_diffuse = e.camera_moved;
-        p.visible_specular = e.camera_moved;
+        p.visible_specular = e.camera_moved && options_.view_specular;
         return p;
     }
     if (e.camera_moved) {
         p.strategy = Strategy::CameraOnly;
         p.mark_visible = true;
-        p.visible_specular = true;
+        p.visible_specular = options_.view_specular;
+        p.visible_diffuse = !options_.view_specular;   // the newly visible stale texels (none after the fill)
         return p;
     }
     p.strategy = Strategy::Idle;

@@ -17,6 +17,10 @@
 //                                settles to `bounce_rounds` more, each spread
 //                                over frames like the fill
 //   nothing changed           -> Idle: no GI work at all
+//
+// With view-independent (directional) specular nothing depends on the eye:
+// no part is ever marked for specular, and a camera move alone computes only
+// the visible texels that are stale (none once the fill is done).
 #pragma once
 
 #include <string>
@@ -49,6 +53,7 @@ struct SchedulerOptions {
     int lightmap = 1024;            // rows of the lightmap
     int fill_rows_per_frame = 64;   // the fill budget: rows scanned for stale texels per frame
     int bounce_rounds = 0;          // bounces added after a light change by feedback (BakeOptions::bounces - 1)
+    bool view_specular = true;      // false: directional specular (SpecularMode::Directional)
 };
 
 class UpdateScheduler {

@@ -1,10 +1,14 @@
 // Cone tracing into the lightmap, one invocation per listed texel: RGB the
 // diffuse irradiance / pi (u_parts bit 1: the cones plus the analytic light
 // of the emissive surfaces, gi/area_light.glsl), A the specular luminance along the
-// reflected view vector of u_camera_position (bit 2). Texels whose cones all
+// reflected view vector of u_camera_position (bit 2). With u_directional the
+// specular part is view-independent and comes with the diffuse one: A = the
+// cones' mean incident luminance, u_direction.xyz = its gradient (docs/gi.md,
+// directional specular), and bit 2 is never asked for. Texels whose cones all
 // start inside geometry are flagged as buried (behind a wall or under an
 // object) so dilation replaces them.
 #include "common/brdf.glsl"
+#include "common/indirect.glsl"
 #include "gi/cone_trace.glsl"
 #include "gi/area_light.glsl"
 
@@ -19,7 +23,9 @@ layout(binding = 8) uniform sampler2D u_tsg_material;
 layout(rgba16f, binding = 0) uniform image2D u_lightmap;
 layout(r8, binding = 1) uniform writeonly image2D u_buried;
 layout(r8ui, binding = 2) uniform writeonly uimage2D u_stale;   // cleared where diffuse is computed
+layout(rgba16f, binding = 3) uniform writeonly image2D u_direction;   // u_directional only
 
+uniform int u_directional;
 uniform int u_parts;   // which parts this dispatch computes (each entry says which it needs)
 uniform vec3 u_camera_position;
 
@@ -35,7 +41,13 @@ void main() {
     vec4 value = imageLoad(u_lightmap, t);
     if ((parts & 1) != 0) {
         float buried;
-        value.rgb = lc_trace_diffuse(p, n, buried) + lc_area_irradiance(p, n) / LC_PI;
+        vec4 directional;
+        value.rgb = lc_trace_diffuse_directional(p, n, buried, directional) + lc_area_irradiance(p, n) / LC_PI;
+        if (u_directional == 1) {
+            value.a = directional.w;
+            vec3 u = any(isnan(directional.xyz)) ? vec3(0.0) : clamp(directional.xyz, vec3(-LC_DIRECTION_RANGE), vec3(LC_DIRECTION_RANGE));
+            imageStore(u_direction, t, vec4(u, 1.0));
+        }
         imageStore(u_buried, t, vec4(buried > 0.9 ? 1.0 : 0.0));
         imageStore(u_stale, t, uvec4(0u));
     }

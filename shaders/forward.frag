@@ -1,7 +1,11 @@
 // Forward shading: direct light from every punctual light with its shadow
 // map and the shared BRDF, emission, and indirect light by LC_GI_MODE:
 //   0 none, 1 the lightmap (TEXCOORD_1), 2 cone tracing per pixel (screen-vct)
-//   plus the emissive surfaces' analytic light, as the lightmap holds it.
+//   plus the emissive surfaces' analytic light, as the lightmap holds it,
+//   3 a directional lightmap: the lightmap plus its gradient texture, the
+//   specular part evaluated for this eye (common/indirect.glsl),
+//   4 the lightmap's diffuse part with the specular cone traced per pixel
+//   (bench views: isolates the specular part's error).
 // Output is linear HDR radiance, or one AOV (u_output).
 #include "common/brdf.glsl"
 #include "common/punctual_light.glsl"
@@ -21,9 +25,12 @@ layout(std140, binding = 0) uniform LightBlock {
 
 #include "shadow_lookup.glsl"
 
-#if LC_GI_MODE == 1
+#if LC_GI_MODE == 1 || LC_GI_MODE == 3 || LC_GI_MODE == 4
 layout(binding = 3) uniform sampler2D u_lightmap;
-#elif LC_GI_MODE == 2
+#endif
+#if LC_GI_MODE == 3
+layout(binding = 4) uniform sampler2D u_lightmap_direction;   // xyz = u
+#elif LC_GI_MODE == 2 || LC_GI_MODE == 4
 #include "gi/cone_trace.glsl"
 #include "gi/area_light.glsl"
 #endif
@@ -40,7 +47,7 @@ uniform float u_roughness;
 uniform vec3 u_emission;
 uniform int u_alpha_mask;
 uniform float u_alpha_cutoff;
-uniform int u_output;   // 0 combined, 1 direct, 2 indirect, 3 albedo
+uniform int u_output;   // 0 combined, 1 direct, 2 indirect, 3 albedo, 4 its specular part, 5 its diffuse part
 layout(binding = 0) uniform sampler2D u_base_color_tex;
 
 layout(location = 0) out vec4 o_color;
@@ -61,17 +68,26 @@ void main() {
     }
 
     vec4 gi = vec4(0.0);
-#if LC_GI_MODE == 1
+#if LC_GI_MODE == 1 || LC_GI_MODE == 3
     gi = texture(u_lightmap, v_uv1);
+#elif LC_GI_MODE == 4
+    gi = vec4(texture(u_lightmap, v_uv1).rgb, lc_trace_specular(v_world, n, v, u_roughness));
 #elif LC_GI_MODE == 2
     gi = lc_trace_texel_gi(v_world, n, v, u_roughness);
     gi.rgb += lc_area_irradiance(v_world, n) / LC_PI;   // what the lightmap adds per texel
 #endif
+#if LC_GI_MODE == 3
+    vec3 indirect = lc_indirect_directional(base.rgb, u_metallic, u_roughness, n, v, gi,
+                                            texture(u_lightmap_direction, v_uv1).xyz);
+#else
     vec3 indirect = lc_indirect(base.rgb, u_metallic, n, v, gi);
+#endif
 
     vec3 color = direct + indirect;
     if (u_output == 1) color = direct;
     else if (u_output == 2) color = indirect;
     else if (u_output == 3) color = base.rgb;
+    else if (u_output == 4) color = indirect - lc_diffuse_color(base.rgb, u_metallic) * gi.rgb;
+    else if (u_output == 5) color = lc_diffuse_color(base.rgb, u_metallic) * gi.rgb;
     o_color = vec4(color, 1.0);
 }

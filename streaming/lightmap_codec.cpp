@@ -85,7 +85,19 @@ std::uint8_t clamp_byte(double v) {
 
 }  // namespace
 
-ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve) {
+const char* to_string(FrameLayout layout) {
+    return layout == FrameLayout::DirectionalL1 ? "directional_l1" : "rgb_left_alpha_right";
+}
+
+std::uint8_t direction_code(float u) {
+    if (!(u == u)) return kDirectionZeroCode;   // NaN: no gradient
+    const float c = kDirectionZeroCode + std::round(u / kDirectionRange * 127.0f);
+    return static_cast<std::uint8_t>(std::clamp(c, 1.0f, 255.0f));
+}
+
+float direction_value(std::uint8_t code) { return (float(code) - kDirectionZeroCode) * kDirectionRange / 127.0f; }
+
+ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, const FloatImage* direction) {
     curve.validate();
     if (lightmap.width != lightmap.height)
         throw std::runtime_error("lightmap codec: lightmap must be square, got " + std::to_string(lightmap.width) + "x" +
@@ -95,6 +107,10 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve) {
     if (lightmap.rgba.size() != std::size_t(n) * n * 4)
         throw std::runtime_error("lightmap codec: lightmap has " + std::to_string(lightmap.rgba.size()) +
                                  " floats, expected " + std::to_string(std::size_t(n) * n * 4));
+    if (direction && (direction->width != n || direction->height != n || direction->rgba.size() != lightmap.rgba.size()))
+        throw std::runtime_error("lightmap codec: the direction image must be " + std::to_string(n) + "x" +
+                                 std::to_string(n) + " RGBA like the lightmap, got " + std::to_string(direction->width) +
+                                 "x" + std::to_string(direction->height));
     // The curve is monotonic, so an 8-bit code is found exactly by a binary
     // search over the 255 midpoints between decoded codes; this is exact
     // round(255 * encode(x)) up to the rounding of the midpoints, and avoids a
@@ -107,8 +123,8 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve) {
     };
     ByteImage frame;
     frame.width = 2 * n;
-    frame.height = n;
-    frame.rgba.resize(std::size_t(frame.width) * n * 4);
+    frame.height = direction ? 2 * n : n;
+    frame.rgba.resize(std::size_t(frame.width) * frame.height * 4);
     for (int y = 0; y < n; ++y) {
         std::uint8_t* row = &frame.rgba[std::size_t(y) * frame.width * 4];
         for (int x = 0; x < n; ++x) {
@@ -123,18 +139,36 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve) {
             r[3] = 255;
         }
     }
+    // directional_l1: the gradient u below the RGB half, the quarter beside it
+    // a constant grey (costs next to nothing; free for a later layout).
+    for (int y = 0; direction && y < n; ++y) {
+        std::uint8_t* row = &frame.rgba[std::size_t(n + y) * frame.width * 4];
+        for (int x = 0; x < n; ++x) {
+            const float* u = direction->at(x, y);
+            std::uint8_t* l = row + std::size_t(x) * 4;
+            std::uint8_t* r = row + std::size_t(n + x) * 4;
+            l[0] = direction_code(u[0]);
+            l[1] = direction_code(u[1]);
+            l[2] = direction_code(u[2]);
+            l[3] = 255;
+            r[0] = r[1] = r[2] = kDirectionZeroCode;
+            r[3] = 255;
+        }
+    }
     return frame;
 }
 
-FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve) {
+FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve,
+                           FloatImage* direction) {
     curve.validate();
-    if (frame_width != 2 * frame_height)
+    const bool directional = frame_width == frame_height;
+    if ((frame_width != 2 * frame_height && !directional) || frame_width % 2 != 0)
         throw std::runtime_error("lightmap codec: frame " + std::to_string(frame_width) + "x" +
-                                 std::to_string(frame_height) + " is not 2N x N");
-    check_size(frame_height, "frame height");
+                                 std::to_string(frame_height) + " is neither 2N x N nor 2N x 2N");
+    const int n = frame_width / 2;
+    check_size(n, "frame height");
     float lut[256];
     for (int c = 0; c < 256; ++c) lut[c] = curve.decode(c / 255.0f);
-    const int n = frame_height;
     FloatImage out;
     out.width = out.height = n;
     out.rgba.resize(std::size_t(n) * n * 4);
@@ -148,6 +182,21 @@ FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_
             t[1] = lut[l[1]];
             t[2] = lut[l[2]];
             t[3] = lut[r[1]];
+        }
+    }
+    if (direction) {
+        *direction = FloatImage{};
+        if (directional) {
+            direction->width = direction->height = n;
+            direction->rgba.resize(std::size_t(n) * n * 4);
+            for (int y = 0; y < n; ++y) {
+                const std::uint8_t* row = rgba + std::size_t(n + y) * frame_width * 4;
+                for (int x = 0; x < n; ++x) {
+                    float* u = direction->at(x, y);
+                    for (int c = 0; c < 3; ++c) u[c] = direction_value(row[std::size_t(x) * 4 + c]);
+                    u[3] = 1.0f;
+                }
+            }
         }
     }
     return out;
@@ -374,19 +423,28 @@ FrameEncoder::~FrameEncoder() {
     if (impl_ && impl_->pic.img.plane[0]) x264_picture_clean(&impl_->pic);
 }
 
-LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options, const ToneCurve& curve)
+LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options, const ToneCurve& curve, FrameLayout layout)
     : size_(checked_lightmap_size(lightmap_size, curve)),
       curve_(curve),
-      encoder_(2 * lightmap_size, lightmap_size, options) {}
+      layout_(layout),
+      encoder_(2 * lightmap_size, layout == FrameLayout::DirectionalL1 ? 2 * lightmap_size : lightmap_size, options) {}
 
 LightmapEncoder::~LightmapEncoder() = default;
 
 std::vector<std::uint8_t> LightmapEncoder::encode(const FloatImage& lightmap, bool force_key, bool* is_key) {
+    return encode(lightmap, nullptr, force_key, is_key);
+}
+
+std::vector<std::uint8_t> LightmapEncoder::encode(const FloatImage& lightmap, const FloatImage* direction, bool force_key,
+                                                  bool* is_key) {
     if (lightmap.width != size_ || lightmap.height != size_)
         throw std::runtime_error("lightmap codec: encoder is for " + std::to_string(size_) + "x" + std::to_string(size_) +
                                  ", got a " + std::to_string(lightmap.width) + "x" + std::to_string(lightmap.height) +
                                  " lightmap");
-    return encode_packed(pack_lightmap(lightmap, curve_), force_key, is_key);
+    if ((direction != nullptr) != (layout_ == FrameLayout::DirectionalL1))
+        throw std::runtime_error(std::string("lightmap codec: the ") + to_string(layout_) + " layout " +
+                                 (direction ? "has no direction image" : "needs the direction image"));
+    return encode_packed(pack_lightmap(lightmap, curve_, direction), force_key, is_key);
 }
 
 std::vector<std::uint8_t> LightmapEncoder::encode_packed(const ByteImage& frame, bool force_key, bool* is_key) {
@@ -435,10 +493,10 @@ std::string LightmapEncoder::hello_json() const {
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "{\"codec\":\"%s\",\"codedWidth\":%d,\"codedHeight\":%d,\"lightmapSize\":%d,"
-                  "\"frameLayout\":\"rgb_left_alpha_right\",\"toneCurve\":%s,"
+                  "\"frameLayout\":\"%s\",\"toneCurve\":%s,"
                   "\"colour\":{\"matrix\":\"bt709\",\"primaries\":\"bt709\",\"transfer\":\"iec61966-2-1\","
                   "\"fullRange\":%s}}",
-                  codec_string().c_str(), frame_width(), frame_height(), size_, curve_.json().c_str(),
+                  codec_string().c_str(), frame_width(), frame_height(), size_, to_string(layout_), curve_.json().c_str(),
                   ColourTags::full_range ? "true" : "false");
     return buf;
 }

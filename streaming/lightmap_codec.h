@@ -51,18 +51,39 @@ struct Yuv420 {
     std::vector<std::uint8_t> y, u, v;
 };
 
+// How the lightmap fills the video frame (docs/codec.md):
+//   RgbLeftAlphaRight ("rgb_left_alpha_right"): 2N x N, RGB | A;
+//   DirectionalL1 ("directional_l1"): 2N x 2N, RGB | A on top, the gradient u
+//     of directional specular (gi/cone_tracer.h SpecularMode) below the RGB,
+//     a constant grey quarter beside it.
+enum class FrameLayout { RgbLeftAlphaRight, DirectionalL1 };
+const char* to_string(FrameLayout layout);
+
+// u per component in [-kDirectionRange, kDirectionRange] (the shaders'
+// LC_DIRECTION_RANGE) as code 128 + round(127 u / range), clamped to 1..255:
+// 128 is exactly 0. NaN codes as 0 (128).
+constexpr float kDirectionRange = 4.0f;
+constexpr int kDirectionZeroCode = 128;
+std::uint8_t direction_code(float u);
+float direction_value(std::uint8_t code);
+
 // The frame for an N x N lightmap (N even, 16..4096): width 2N, height N.
 // Texel (x, y) of the lightmap -> frame pixel (x, y) = curve(R, G, B) and
 // frame pixel (N + x, y) = (curve(A), curve(A), curve(A)). Each channel is
-// round(255 * curve(value)). The frame's alpha is 255.
+// round(255 * curve(value)). The frame's alpha is 255. With `direction`
+// (N x N, xyz = u) the frame is 2N x 2N (directional_l1): pixel (x, N + y) =
+// direction_code(u.xyz) of texel (x, y), pixels (N + x, N + y) grey 128.
 // Throws std::runtime_error for a non-square, odd or out-of-range lightmap.
-ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve);
+ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, const FloatImage* direction = nullptr);
 // Inverse of pack_lightmap: RGB from the left half, A from the right half's
 // G (the luma-heaviest channel, so the one least touched by chroma error).
-// rgba: frame_width x frame_height pixels, 4 bytes each (alpha ignored).
-FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve);
-inline FloatImage unpack_lightmap(const ByteImage& frame, const ToneCurve& curve) {
-    return unpack_lightmap(frame.rgba.data(), frame.width, frame.height, curve);
+// rgba: frame_width x frame_height pixels, 4 bytes each (alpha ignored). A
+// 2N x 2N frame is directional_l1: its u goes to `direction` (when given;
+// a 2N x N frame leaves it empty).
+FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve,
+                           FloatImage* direction = nullptr);
+inline FloatImage unpack_lightmap(const ByteImage& frame, const ToneCurve& curve, FloatImage* direction = nullptr) {
+    return unpack_lightmap(frame.rgba.data(), frame.width, frame.height, curve, direction);
 }
 
 // BT.709 full range: Y = 0.2126 R + 0.7152 G + 0.0722 B, Cb = 128 + (B - Y) / 1.8556,
@@ -123,7 +144,8 @@ class LightmapEncoder {
 public:
     // Opens libx264 for a lightmap_size x lightmap_size lightmap (even,
     // 16..4096). Throws std::runtime_error with x264's complaint on failure.
-    LightmapEncoder(int lightmap_size, const CodecOptions& options = {}, const ToneCurve& curve = {});
+    LightmapEncoder(int lightmap_size, const CodecOptions& options = {}, const ToneCurve& curve = {},
+                    FrameLayout layout = FrameLayout::RgbLeftAlphaRight);
     ~LightmapEncoder();
     LightmapEncoder(const LightmapEncoder&) = delete;
     LightmapEncoder& operator=(const LightmapEncoder&) = delete;
@@ -134,13 +156,18 @@ public:
     // (join) or after it fell behind. The first frame is always an IDR.
     // Call it only when texels changed; nothing is sent otherwise.
     std::vector<std::uint8_t> encode(const FloatImage& lightmap, bool force_key, bool* is_key = nullptr);
+    // The directional_l1 layout's: with the gradient image (required there,
+    // refused by the other layout).
+    std::vector<std::uint8_t> encode(const FloatImage& lightmap, const FloatImage* direction, bool force_key,
+                                     bool* is_key = nullptr);
     // Same, from a frame already made by pack_lightmap with this curve.
     std::vector<std::uint8_t> encode_packed(const ByteImage& frame, bool force_key, bool* is_key = nullptr);
 
     // "avc1.PPCCLL" from the SPS actually emitted (profile, constraints, level).
     const std::string& codec_string() const { return encoder_.codec_string(); }
     int frame_width() const { return 2 * size_; }
-    int frame_height() const { return size_; }
+    int frame_height() const { return layout_ == FrameLayout::DirectionalL1 ? 2 * size_ : size_; }
+    FrameLayout layout() const { return layout_; }
     int lightmap_size() const { return size_; }
     const ToneCurve& curve() const { return curve_; }
     std::int64_t frames_encoded() const { return encoder_.frames_encoded(); }
@@ -148,13 +175,14 @@ public:
     // logs and tools; the wire hello is proto::Hello, fed from codec_string(),
     // frame_width/height() and curve().json()):
     // {"codec":"avc1.640028","codedWidth":..,"codedHeight":..,"lightmapSize":..,
-    //  "frameLayout":"rgb_left_alpha_right","toneCurve":{"type":"log1p","exposure":..,"white":..},
+    //  "frameLayout":"rgb_left_alpha_right" (or "directional_l1"),"toneCurve":{"type":"log1p","exposure":..,"white":..},
     //  "colour":{"matrix":"bt709","primaries":"bt709","transfer":"iec61966-2-1","fullRange":true}}
     std::string hello_json() const;
 
 private:
     int size_ = 0;
     ToneCurve curve_;
+    FrameLayout layout_ = FrameLayout::RgbLeftAlphaRight;
     FrameEncoder encoder_;
 };
 

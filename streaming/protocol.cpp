@@ -319,9 +319,12 @@ Hello parse_hello(const Fields& f) {
     h.frame_width = static_cast<std::uint32_t>(f.uinteger("frame_width", 32768));
     h.frame_height = static_cast<std::uint32_t>(f.uinteger("frame_height", 16384));
     h.frame_layout = f.string("frame_layout");
-    if (h.frame_layout != "rgb_left_alpha_right") fail(f.name("frame_layout"), "expected rgb_left_alpha_right");
-    if (h.frame_width != 2 * h.lightmap_size || h.frame_height != h.lightmap_size) {
-        fail("hello.frame_width", "expected frame 2N x N for lightmap_size N");
+    const bool directional = h.frame_layout == kLayoutDirectional;
+    if (h.frame_layout != kLayoutView && !directional)
+        fail(f.name("frame_layout"), std::string("expected ") + kLayoutView + " or " + kLayoutDirectional);
+    if (h.frame_width != 2 * h.lightmap_size || h.frame_height != (directional ? 2 : 1) * h.lightmap_size) {
+        fail("hello.frame_width", directional ? "expected frame 2N x 2N for lightmap_size N (directional_l1)"
+                                              : "expected frame 2N x N for lightmap_size N");
     }
     h.codec = f.string("codec");
     if (h.codec.empty()) fail(f.name("codec"), "expected a non-empty string");
@@ -426,11 +429,12 @@ const char* to_string(LightKind k) noexcept {
     return "point";
 }
 
-Hello make_hello(std::uint32_t n) {
+Hello make_hello(std::uint32_t n, bool directional) {
     Hello h;
     h.lightmap_size = n;
     h.frame_width = 2 * n;
-    h.frame_height = n;
+    h.frame_height = directional ? 2 * n : n;
+    h.frame_layout = directional ? kLayoutDirectional : kLayoutView;
     h.scene_url = "/scene/scene.gltf";
     h.codec = "avc1.640028";
     h.tone_curve = json{{"type", "log2"}, {"exposure", 1.0}, {"white", 64.0}};

@@ -78,6 +78,11 @@ bool tokens_match(std::string_view given, std::string_view expected) noexcept;
 
 // ---------------------------------------------------------------- server -> client
 
+// The frame layouts (docs/codec.md): the lightmap's A for one eye, and the
+// directional specular that every client evaluates for its own eye.
+inline constexpr const char* kLayoutView = "rgb_left_alpha_right";
+inline constexpr const char* kLayoutDirectional = "directional_l1";
+
 // First message after the WebSocket opens (also after every reconnect).
 struct Hello {
     int version = kVersion;
@@ -85,8 +90,8 @@ struct Hello {
     std::string scene_url;                        // relative HTTP path of the atlased glTF, starts with '/'
     std::uint32_t lightmap_size = 0;              // N (square lightmap), 1..16384
     std::uint32_t frame_width = 0;                // 2N
-    std::uint32_t frame_height = 0;               // N
-    std::string frame_layout = "rgb_left_alpha_right";  // the only v1 layout
+    std::uint32_t frame_height = 0;               // N (2N for directional_l1)
+    std::string frame_layout = kLayoutView;       // kLayoutView or kLayoutDirectional
     std::string codec;                            // RFC 6381 codec string, e.g. "avc1.640028"
     nlohmann::json tone_curve = nlohmann::json::object();  // open object with a string "type"
     double frame_rate = 0.0;                      // server frames per second, > 0
@@ -95,8 +100,9 @@ struct Hello {
     bool operator==(const Hello&) const = default;
 };
 
-// Hello for a lightmap of n x n texels (frame 2n x n), other fields defaulted.
-Hello make_hello(std::uint32_t n);
+// Hello for a lightmap of n x n texels (frame 2n x n, 2n x 2n when
+// directional), other fields defaulted.
+Hello make_hello(std::uint32_t n, bool directional = false);
 
 struct ServerStats {
     std::uint32_t clients = 0;

@@ -17,6 +17,7 @@ add_executable(lc_tests
   test_codec.cpp
   test_protocol.cpp
   test_server.cpp
+  test_directional.cpp
   test_stream_server.cpp
 )
 pkg_check_modules(AVCODEC REQUIRED IMPORTED_TARGET libavcodec libavutil)
@@ -51,6 +52,8 @@ cli_test(atlas.cornell ok "0 overlapping texels"
          ${LC} atlas --lightmap 128 --out ${CLI_OUT}/cornell.gltf --stats ${CLI_OUT}/atlas.json)
 cli_test(error.missing-scene fail "nope.gltf: no such file" ${LC} render --scene ${CLI_OUT}/nope.gltf --out ${CLI_OUT}/x.png)
 cli_test(error.bad-flag fail "unknown argument '--sise'" ${LC} render --sise 3x3)
+cli_test(error.bad-specular fail "--specular: specular mode 'sideways': expected view or directional"
+         ${LC} render --specular sideways --out ${CLI_OUT}/x.png)
 cli_test(error.missing-out fail "--out is required" ${LC} render)
 cli_test(error.bad-light fail "unknown type 'lamp'" ${LC} render --light "lamp pos=1" --out ${CLI_OUT}/x.png)
 cli_test(error.bad-camera fail "--camera-index 7: the scene has 1 camera" ${LC} render --camera-index 7 --out ${CLI_OUT}/x.png)
@@ -172,6 +175,12 @@ set_tests_properties(browser.tls PROPERTIES TIMEOUT 300 ENVIRONMENT "EGL_PLATFOR
 cli_test(compare.cornell ok "native vs web: SSIM 0.9[7-9]"
          ${LC} compare --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare)
 cli_test(compare.help ok "--out.*--size" ${LC} compare --help)
+# Directional specular: two pages at two cameras open at once, served by one stream, each
+# evaluating the specular part for its own eye (the glossy box), each against the native client.
+cli_test(compare.directional-two-pages ok
+         "native vs web: SSIM 0.9[7-9].*native vs web \\(page 2\\): SSIM 0.9[7-9].*over 2 page"
+         ${LC} compare --scene builtin:cornell-glossy --specular directional --lightmap 128 --voxels 64 --size 320x240
+         --second-look-at 0.8,1.2,2.5,-0.3,0.6,0 --out ${CLI_OUT}/compare-directional)
 # Experiment benchmarks (apps/lightcast/cmd_bench_{sweep,views,all}.cpp): help, a bad list, and the
 # whole suite at tiny sizes on builtin:cornell (a few seconds here).
 cli_test(bench.sweep.help ok "--voxels LIST.*--crf LIST.*--reference" ${LC} bench sweep --help)

@@ -254,6 +254,101 @@ TEST_CASE("each client's stream carries the specular part of its own view", "[se
     CHECK(share_b > 0.9);
 }
 
+TEST_CASE("directional specular: one stream for every client, and a camera-only frame sends no lightmap bytes",
+          "[server][directional]") {
+    ServerFixture f("secret", 64, [](RenderServerOptions& o) { o.bake.specular = SpecularMode::Directional; });
+    CHECK_FALSE(f.server->options().per_client_specular);   // nothing depends on the eye
+    WsTestClient a(f.server->port(), f.pump()), b(f.server->port(), f.pump());
+    const proto::Hello hello = expect_hello(a, f);
+    expect_hello(b, f);
+    CHECK(hello.frame_layout == proto::kLayoutDirectional);
+    CHECK(hello.frame_width == 2 * hello.lightmap_size);
+    CHECK(hello.frame_height == 2 * hello.lightmap_size);
+    a.send_text(camera_json(0.1, {-0.8f, 1.2f, 3.0f}));
+    b.send_text(camera_json(0.1, {0.8f, 0.4f, 3.0f}));
+    // Both decode until the stream falls quiet (the fill ends).
+    test::Decoder dec_a, dec_b;
+    ByteImage last_a, last_b;
+    int frames_a = 0, frames_b = 0;
+    const auto drain = [&] {
+        for (bool any = true; any;) {
+            any = false;
+            for (auto [c, dec, last, n] : {std::tuple{&a, &dec_a, &last_a, &frames_a}, std::tuple{&b, &dec_b, &last_b, &frames_b}}) {
+                if (auto frame = next_frame(*c, f, nullptr, 600)) {
+                    REQUIRE(dec->decode(frame->second, *last));
+                    ++*n;
+                    any = true;
+                }
+            }
+        }
+    };
+    drain();
+    REQUIRE(frames_a >= 1);
+    REQUIRE(frames_b >= 1);
+    REQUIRE(last_a.width == int(hello.frame_width));
+    REQUIRE(last_a.height == int(hello.frame_height));
+    CHECK(psnr(last_a, last_b) == 99.0);   // one broadcast stream: bit-identical pictures
+    // What they decoded is the lightmap and its gradient within codec loss:
+    // the top half as in the 2N x N layout, the gradient at the atlas' texels
+    // within a few of its 8-bit steps (4:2:0 chroma carries two of its axes).
+    const FloatImage sent_direction = f.server->direction();
+    const ByteImage expected = pack_lightmap(f.server->lightmap(), f.server->options().curve, &sent_direction);
+    auto top_half = [](const ByteImage& img) {
+        return ByteImage{img.width, img.height / 2,
+                         std::vector<std::uint8_t>(img.rgba.begin(), img.rgba.begin() + img.rgba.size() / 2)};
+    };
+    const double p = psnr(top_half(last_a), top_half(expected));
+    FloatImage direction;
+    unpack_lightmap(last_a, f.server->options().curve, &direction);
+    REQUIRE(direction.width == int(hello.lightmap_size));
+    const int n = int(hello.lightmap_size);
+    std::vector<float> pos(std::size_t(n) * n * 4);
+    glGetTextureImage(f.server->baker().tsg().position(), 0, GL_RGBA, GL_FLOAT, GLsizei(pos.size() * sizeof(float)), pos.data());
+    // Against the loss of 4:2:0 alone (two of u's axes ride on chroma).
+    const Yuv420 yuv = rgb_to_yuv420(expected);
+    FloatImage subsampled;
+    unpack_lightmap(yuv420_to_rgb(yuv.y.data(), yuv.width, yuv.u.data(), yuv.width / 2, yuv.v.data(), yuv.width / 2,
+                                  yuv.width, yuv.height),
+                    f.server->options().curve, &subsampled);
+    double err = 0.0, err_420 = 0.0, size = 0.0;
+    std::size_t texels = 0;
+    for (std::size_t i = 0; i < pos.size(); i += 4) {
+        if (pos[i + 3] <= 0.0f) continue;
+        for (int c = 0; c < 3; ++c) {
+            err += std::abs(direction.rgba[i + c] - sent_direction.rgba[i + c]);
+            err_420 += std::abs(subsampled.rgba[i + c] - sent_direction.rgba[i + c]);
+            size += std::abs(sent_direction.rgba[i + c]);
+        }
+        ++texels;
+    }
+    const double step = kDirectionRange / 127.0, per = 1.0 / (3.0 * texels);
+    std::cout << "directional stream: " << frames_a << " frames; PSNR of the top half " << p << " dB; gradient: mean |u| "
+              << size * per << ", decoded within " << err * per << " (4:2:0 alone " << err_420 * per << ")\n";
+    CHECK(p > 30.0);
+    CHECK(err < 0.5 * size);
+    CHECK(err < 1.5 * err_420 + 2.0 * step / per);
+
+    // Only the cameras move now: nothing is stale, so nothing is computed or sent.
+    const std::uint64_t encoded = f.server->frames_encoded();
+    const FloatImage before = f.server->lightmap();
+    int camera_frames = 0;
+    for (int i = 0; i < 6; ++i) {
+        a.send_text(camera_json(0.2 + 0.1 * i, {-0.8f + 0.1f * i, 1.2f, 3.0f}));
+        b.send_text(camera_json(0.2 + 0.1 * i, {0.8f, 0.4f + 0.1f * i, 2.8f}));
+        for (int k = 0; k < 20; ++k) {
+            f.server->step(1);
+            if (f.server->last_frame().strategy != Strategy::CameraOnly) continue;
+            ++camera_frames;
+            CHECK(f.server->last_frame().marked == 0);
+        }
+    }
+    CHECK(camera_frames >= 6);
+    CHECK(f.server->frames_encoded() == encoded);
+    CHECK(!next_frame(a, f, nullptr, 300));
+    CHECK(!next_frame(b, f, nullptr, 300));
+    CHECK(f.server->lightmap().rgba == before.rgba);
+}
+
 TEST_CASE("a light moved in process (the studio with --serve) reaches connected clients", "[server]") {
     ServerFixture f;
     WsTestClient c(f.server->port(), f.pump());

@@ -7,6 +7,8 @@ namespace lc {
 
 // Whether serve and the studio refine unless told (docs/refinement.md says why).
 constexpr const char* kDefaultRefine = "on";
+// What the lightmap's A holds unless told (docs/gi.md, directional specular, says why).
+constexpr const char* kDefaultSpecular = "view";
 
 void add_gi_options(ArgParser& args) {
     args.option("--lightmap", "N", "lightmap resolution in texels (N x N)", "1024")
@@ -22,7 +24,13 @@ void add_gi_options(ArgParser& args) {
         .option("--area-lights", "N",
                 "emissive surfaces lit analytically as at most N area lights (0..16; 0 = their emission\n"
                 "reaches other surfaces only through the voxel cones)",
-                "8");
+                "8")
+        .option("--specular", "view|directional",
+                "the lightmap's specular part: view = A is the luminance along one eye's reflected\n"
+                "direction (the paper; serve traces it per client); directional = view-independent, A is\n"
+                "the mean incident luminance plus its gradient, each client evaluates it for its own eye\n"
+                "(one stream for every viewer, camera moves cost nothing)",
+                kDefaultSpecular);
 }
 
 BakeOptions bake_options_from_args(const ArgParser& args) {
@@ -41,6 +49,11 @@ BakeOptions bake_options_from_args(const ArgParser& args) {
     if (tail != "on" && tail != "off") throw UsageError("--bounce-tail must be on or off");
     o.bounce_tail = tail == "on";
     o.area_lights = parse_int("--area-lights", args.require("--area-lights"), 0, kMaxAreaLights);
+    try {
+        o.specular = parse_specular_mode(args.require("--specular"));
+    } catch (const std::invalid_argument& e) {
+        throw UsageError(std::string("--specular: ") + e.what());
+    }
     return o;
 }
 

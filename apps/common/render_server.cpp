@@ -72,7 +72,10 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
       options_(std::move(options)),
       gpu_(scene),
       current_lights_(scene.lights),
-      scheduler_({options_.bake.lightmap, options_.fill_rows_per_frame, options_.bake.bounces - 1}) {
+      scheduler_({options_.bake.lightmap, options_.fill_rows_per_frame, options_.bake.bounces - 1,
+                  options_.bake.specular == SpecularMode::View}) {
+    // Directional specular needs no eye: one stream serves every viewer.
+    if (directional()) options_.per_client_specular = false;
     lights_.update(gpu_, current_lights_);
     baker_ = std::make_unique<LightmapBaker>(gpu_, lights_, options_.bake);
     last_ = baker_->run_frame(scheduler_.plan({true, false, false}), {});
@@ -84,7 +87,7 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     }
     log_info("tone curve: ", options_.curve.json());
     // The codec string comes from the SPS x264 writes for these settings.
-    auto encoder = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve);
+    auto encoder = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve, frame_layout());
     codec_string_ = encoder->codec_string();
     if (!options_.per_client_specular) shared_encoder_ = std::move(encoder);
     if (!options_.listen) return;
@@ -139,7 +142,7 @@ std::string RenderServer::on_open(int client) {
                            n, n, 1);
         c.encoder = std::make_unique<LightmapEncoder>(n, options_.codec, options_.curve);
     }
-    proto::Hello h = proto::make_hello(static_cast<std::uint32_t>(options_.bake.lightmap));
+    proto::Hello h = proto::make_hello(static_cast<std::uint32_t>(options_.bake.lightmap), directional());
     h.client_id = static_cast<std::uint64_t>(client);
     h.scene_url = "/scene/scene.gltf";
     h.codec = codec_string_;
@@ -470,7 +473,8 @@ void RenderServer::send_shared_frame(bool changed) {
     bool is_key = false;
     std::vector<std::uint8_t> au;
     try {
-        au = shared_encoder_->encode(lightmap(), need_key, &is_key);
+        const std::optional<FloatImage> dir = directional() ? std::optional<FloatImage>(direction()) : std::nullopt;
+        au = shared_encoder_->encode(lightmap(), dir ? &*dir : nullptr, need_key, &is_key);
         encoder_failures_ = 0;
     } catch (const std::exception& e) {
         // A fresh encoder and a key frame for everyone next frame; give up
@@ -478,7 +482,7 @@ void RenderServer::send_shared_frame(bool changed) {
         if (++encoder_failures_ >= options_.max_encoder_failures)
             fail(cat("the encoder failed ", encoder_failures_, " frames in a row (", e.what(), ")"));
         log_error(e.what(), "; starting a new encoder, clients resync on its key frame");
-        shared_encoder_ = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve);
+        shared_encoder_ = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve, frame_layout());
         net_->resync_all();
         return;
     }
@@ -510,7 +514,8 @@ void RenderServer::send_stats() {
         s.marked_texels = last_.marked;
         s.lightmap_age_ms = c.last_frame_time > 0.0 ? (t - c.last_frame_time) * 1000.0 : 0.0;
         s.stage_ms = stage_ms;
-        s.extra = {{"strategy", to_string(last_.strategy)}, {"per_client_specular", options_.per_client_specular}};
+        s.extra = {{"strategy", to_string(last_.strategy)}, {"per_client_specular", options_.per_client_specular},
+                   {"specular", to_string(options_.bake.specular)}};
         net_->send_text(id, proto::to_json(s));
         c.stats_time = t;
         c.stats_bytes = traffic.bytes_sent;
@@ -580,6 +585,7 @@ std::string RenderServer::status_json() const {
                           {"lightmap", options_.bake.lightmap},
                           {"codec", codec_string_},
                           {"per_client_specular", options_.per_client_specular},
+                          {"specular", to_string(options_.bake.specular)},
                           {"strategy", to_string(last_.strategy)},
                           {"marked_texels", last_.marked},
                           {"stages", stages},

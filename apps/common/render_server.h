@@ -7,7 +7,10 @@
 // current and predicted views. The specular part (A) depends on the eye, so
 // each client has its own A texture and its own encoder: the stream a client
 // receives was computed for its own view (per_client_specular; off, one stream
-// is broadcast with A for the newest camera).
+// is broadcast with A for the newest camera). With directional specular
+// (bake.specular = Directional) nothing depends on the eye: one stream for
+// every client (layout directional_l1), marking the union of their views, and
+// a frame where only cameras moved computes only newly visible stale texels.
 //
 // The studio runs the same loop in process with listen = false (no network)
 // or true (--serve), feeding its own view through set_local_camera().
@@ -44,7 +47,7 @@ struct RenderServerOptions {
     CodecOptions codec;
     ToneCurve curve;
     bool fit_curve = true;          // fit `curve` to the first lightmap (fit_tone_curve)
-    bool per_client_specular = true;   // each client's stream has A for its own view
+    bool per_client_specular = true;   // each client's stream has A for its own view (View specular only)
     std::string token;              // light edits need it; empty: edits refused
     int max_errors = 10;            // bad messages tolerated per client before a 1008 close
     // Per client: messages of any kind, and light edits, per second (bursts of
@@ -107,6 +110,10 @@ public:
     std::string status_json() const;
     nlohmann::json refine_status() const;   // the /status "refine" object
     FloatImage lightmap() const { return baker_->read_texture(published_lightmap()); }   // the shared lightmap
+    // Directional specular's gradient texture (what the stream's lower half carries); empty in View mode.
+    FloatImage direction() const { return directional() ? baker_->read_texture(baker_->direction()) : FloatImage{}; }
+    bool directional() const { return options_.bake.specular == SpecularMode::Directional; }
+    FrameLayout frame_layout() const { return directional() ? FrameLayout::DirectionalL1 : FrameLayout::RgbLeftAlphaRight; }
     // What clients get: the refiner's output with refinement on, else the cone tracer's lightmap.
     GLuint published_lightmap() const { return refiner_ ? refiner_->output() : baker_->lightmap(); }
     const LightmapRefiner* refiner() const { return refiner_.get(); }

@@ -45,6 +45,8 @@ std::string light_message(const LightEvent& e, const std::string& token) {
 struct StreamRun {
     std::uint64_t bytes = 0;   // lightmap frames received by client 0
     std::uint64_t first_frame_bytes = 0;   // its first (key) frame
+    std::uint64_t camera_phase_bytes = 0;  // after it, before the light change (only cameras move)
+    double camera_phase_s = 0.0;
     std::vector<double> frame_ms;
     int frames_received = 0;
 };
@@ -59,6 +61,7 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
     for (int i = 0; i < clients; ++i) cs.push_back(std::make_unique<WsClient>(server.port(), pump));
     for (auto& c : cs) c->receive(pump, 5000);   // hello
     StreamRun run;
+    bool lights_changed = false;
     auto drain = [&](int wait_ms) {
         for (int round = 0; round < 3; ++round) {
             pump();
@@ -66,6 +69,7 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
                 while (auto m = cs[i]->receive(pump, i == 0 ? wait_ms : 0)) {
                     if (m->opcode == 2 && i == 0) {
                         if (run.frames_received == 0) run.first_frame_bytes = m->data.size();
+                        else if (!lights_changed) run.camera_phase_bytes += m->data.size();
                         run.bytes += m->data.size();
                         ++run.frames_received;
                     }
@@ -76,8 +80,11 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
     std::size_t next_event = 0;
     for (int f = 0; f < script.frame_count(); ++f) {
         const double t = f / script.fps;
-        while (next_event < script.events.size() && script.events[next_event].time <= t)
+        while (next_event < script.events.size() && script.events[next_event].time <= t) {
             cs.front()->send_text(light_message(script.events[next_event++], token));
+            lights_changed = true;
+        }
+        if (!lights_changed) run.camera_phase_s = t + 1.0 / script.fps;
         // Every client has its own view (client i looks from a little to the
         // side of client 0), so each one's specular part is its own work.
         for (std::size_t i = 0; i < cs.size(); ++i) {
@@ -110,7 +117,8 @@ int run_bench_stream(int argc, char** argv) {
                    "server over real 127.0.0.1 sockets and reports the lightmap stream's bitrate against\n"
                    "pixel streaming: the same walkthrough rendered with lightmap GI at --client-size and\n"
                    "encoded with the same x264 settings. Then the server time per frame with each client\n"
-                   "count of --clients. Writes results.json.");
+                   "count of --clients (each client moves its own camera), per stream mode, and each mode's\n"
+                   "stream (whole walkthrough, steady, while only cameras move). Writes results.json.");
     add_scene_options(args);
     add_gl_option(args);
     add_camera_options(args);
@@ -121,8 +129,9 @@ int run_bench_stream(int argc, char** argv) {
         .option("--crf", "Q", "x264 constant quality for both streams", "18")
         .option("--client-size", "WxH", "pixel-streaming frame size", "1920x1080")
         .option("--clients", "LIST", "client counts for the server-time runs", "1,8,32")
-        .option("--streams", "LIST", "per-client (each client's own specular part and encoder) and/or shared\n"
-                "(one broadcast stream)", "per-client,shared")
+        .option("--streams", "LIST", "per-client (each client's own specular part and encoder), shared (one\n"
+                "broadcast stream, specular of the newest camera) and/or directional (one stream, view-independent\n"
+                "specular; added by --specular directional)", "per-client,shared")
         .option("--out", "DIR", "output folder", "bench-stream");
     if (!args.parse(argc, argv, 2)) {
         std::fputs(args.help().c_str(), stdout);
@@ -170,14 +179,19 @@ int run_bench_stream(int argc, char** argv) {
         std::istringstream in(args.require("--streams"));
         std::string item;
         while (std::getline(in, item, ',')) {
-            if (item != "per-client" && item != "shared") throw UsageError("--streams " + item + ": expected per-client or shared");
+            if (item != "per-client" && item != "shared" && item != "directional")
+                throw UsageError("--streams " + item + ": expected per-client, shared or directional");
             modes.push_back(item);
         }
     }
-    nlohmann::json by_mode = nlohmann::json::object();
+    // --specular directional: its one stream beside the view modes' two.
+    if (o.bake.specular == SpecularMode::Directional && std::find(modes.begin(), modes.end(), "directional") == modes.end())
+        modes.push_back("directional");
+    nlohmann::json by_mode = nlohmann::json::object(), stream_of_mode = nlohmann::json::object();
     double lightmap_kbps = 0.0, lightmap_steady_kbps = 0.0;
     for (const std::string& mode : modes) {
         o.per_client_specular = mode == "per-client";
+        o.bake.specular = mode == "directional" ? SpecularMode::Directional : SpecularMode::View;
         for (int n : client_counts) {
             log_info("bench stream: ", n, " client(s), ", mode, " streams");
             const StreamRun run = run_clients(scene, script, o, n);
@@ -185,6 +199,15 @@ int run_bench_stream(int argc, char** argv) {
             by_mode[mode][std::to_string(n)] = {{"mean_frame_ms", mean}, {"p95_frame_ms", percentile(run.frame_ms, 0.95)},
                                                 {"frames_received_by_client_0", run.frames_received},
                                                 {"bytes_received_by_client_0", run.bytes}};
+            if (!stream_of_mode.contains(mode)) {
+                // Client 0's stream in this mode's first run: whole walkthrough,
+                // without its first key frame, and while only cameras moved.
+                stream_of_mode[mode] = {
+                    {"clients", n},
+                    {"kbps", run.bytes * 8.0 / 1000.0 / seconds},
+                    {"steady_kbps", (run.bytes - run.first_frame_bytes) * 8.0 / 1000.0 / seconds},
+                    {"camera_only_kbps", run.camera_phase_s > 0 ? run.camera_phase_bytes * 8.0 / 1000.0 / run.camera_phase_s : 0.0}};
+            }
             if (lightmap_kbps == 0.0) {
                 lightmap_kbps = run.bytes * 8.0 / 1000.0 / seconds;
                 lightmap_steady_kbps = (run.bytes - run.first_frame_bytes) * 8.0 / 1000.0 / seconds;
@@ -235,10 +258,20 @@ int run_bench_stream(int argc, char** argv) {
     results["lightmap_stream_steady_kbps"] = lightmap_steady_kbps;
     results["pixel_stream_steady_kbps"] = pixel_steady_kbps;
     results["lightmap_over_pixel_steady"] = pixel_steady_kbps > 0 ? lightmap_steady_kbps / pixel_steady_kbps : 0.0;
+    for (auto& [mode, st] : stream_of_mode.items()) {
+        st["over_pixel"] = pixel_kbps > 0 ? st["kbps"].get<double>() / pixel_kbps : 0.0;
+        st["over_pixel_steady"] = pixel_steady_kbps > 0 ? st["steady_kbps"].get<double>() / pixel_steady_kbps : 0.0;
+    }
+    results["lightmap_stream_by_mode"] = stream_of_mode;
     std::ofstream(out / "results.json") << results.dump(2) << '\n';
     std::printf("lightmap stream %.0f kbit/s, pixel stream (%dx%d) %.0f kbit/s, ratio %.3f; without the first key frames "
                 "%.0f vs %.0f kbit/s, ratio %.3f\n", lightmap_kbps, cw, ch, pixel_kbps, lightmap_kbps / std::max(pixel_kbps, 1e-9),
                 lightmap_steady_kbps, pixel_steady_kbps, lightmap_steady_kbps / std::max(pixel_steady_kbps, 1e-9));
+    for (const auto& [mode, st] : stream_of_mode.items())
+        std::printf("%s streams: %.0f kbit/s (ratio %.3f), without the first key frame %.0f kbit/s (ratio %.3f), while "
+                    "only cameras move %.1f kbit/s\n",
+                    mode.c_str(), st["kbps"].get<double>(), st["over_pixel"].get<double>(), st["steady_kbps"].get<double>(),
+                    st["over_pixel_steady"].get<double>(), st["camera_only_kbps"].get<double>());
     for (const std::string& mode : modes)
         for (int n : client_counts)
             std::printf("server time per frame with %d client(s), %s streams: mean %.1f ms, p95 %.1f ms\n", n, mode.c_str(),

@@ -19,6 +19,7 @@
 #include <glm/gtc/constants.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -50,7 +51,8 @@ int run_compare(int argc, char** argv) {
                    "Renders the native reference client (direct light + the lightmap computed in process)\n"
                    "and captures the web page (headless chromium, the same camera and size, the lightmap\n"
                    "through the H.264 stream), then writes DIR/native.png, DIR/web.png, DIR/diff.png\n"
-                   "(|native - web| x 4) and DIR/compare.json with the SSIM of the two pictures' luminance.\n"
+                   "(|native - web| x 4) and DIR/compare.json with the SSIM of the two pictures' luminance\n"
+                   "(per page with --second-look-at).\n"
                    "Needs Node.js, chromium and tests/web/node_modules (./scripts/deps installs them).");
     add_scene_options(args);
     add_gl_option(args);
@@ -60,6 +62,10 @@ int run_compare(int argc, char** argv) {
         .option("--exposure", "EV", "exposure in stops of both pictures", "0")
         .option("--aov", "combined|direct|indirect", "what both render: indirect isolates the streamed lightmap", "combined")
         .option("--crf", "Q", "x264 constant quality of the stream", "18")
+        .option("--second-look-at", "ex,ey,ez,tx,ty,tz",
+                "a second page at this camera, open at the same time as the first (needs --specular\n"
+                "directional: one stream for both, each page's specular for its own eye); writes web1.png,\n"
+                "native1.png, diff1.png")
         .option("--node", "PATH", "the Node.js binary", "node")
         .option("--capture", "capture.mjs", "the page capture script", LIGHTCAST_SOURCE_DIR "/tests/web/capture.mjs")
         .option("--out", "DIR", "output folder");
@@ -90,15 +96,34 @@ int run_compare(int argc, char** argv) {
     log_info("computing the lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ")...");
     RenderServer server(scene, o);
 
-    const std::string url = page_url(server, cat("size=", width, "x", height, "&hud=0&exposure=", exposure,
-                                "&eye=", csv3(camera.position), "&target=", csv3(camera.position + camera.forward),
-                                "&fov=", glm::degrees(camera.yfov), "&output=", aov));
-    const std::filesystem::path web_png = out / "web.png";
-    log_info("capturing the page: ", url);
-    // Keep what the page's client was sent last (it is gone once the page closes).
-    FloatImage lightmap;
-    const int status = run_while_serving(server, {args.require("--node"), args.require("--capture"), url, web_png.string()}, [&] {
-        if (server.clients() == 1) lightmap = server.client_lightmap(server.client_ids().front());
+    // A second page at another camera, open at the same time: with
+    // --specular directional both are served by one stream and each
+    // evaluates the specular part for its own eye.
+    std::vector<Camera> cameras = {camera};
+    if (auto second = args.get("--second-look-at")) {
+        const std::vector<float> v = parse_floats("--second-look-at", *second, 6);
+        cameras.push_back(look_at({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, camera.yfov));
+    }
+    std::vector<std::string> capture = {args.require("--node"), args.require("--capture")};
+    for (std::size_t i = 0; i < cameras.size(); ++i) {
+        const Camera& c = cameras[i];
+        const std::string url = page_url(server, cat("size=", width, "x", height, "&hud=0&exposure=", exposure,
+                                    "&eye=", csv3(c.position), "&target=", csv3(c.position + c.forward),
+                                    "&fov=", glm::degrees(c.yfov), "&output=", aov));
+        log_info("capturing the page: ", url);
+        capture.push_back(url);
+        capture.push_back((out / (i == 0 ? "web.png" : cat("web", i, ".png"))).string());
+    }
+    // Keep what the pages' clients were sent last (it is gone once they close):
+    // a client's own stream (per-client specular), else the one shared stream.
+    FloatImage lightmap, direction;
+    const bool shared = !server.options().per_client_specular;
+    if (cameras.size() > 1 && !shared)
+        throw UsageError("--second-look-at needs one stream for both pages: --specular directional");
+    const int status = run_while_serving(server, capture, [&] {
+        if (server.clients() != cameras.size()) return;
+        lightmap = shared ? server.lightmap() : server.client_lightmap(server.client_ids().front());
+        direction = server.direction();
     });
     if (status != 0) throw std::runtime_error(cat("the page capture failed (exit ", status, "); see the messages above"));
     if (lightmap.rgba.empty()) throw std::runtime_error("the page never received a lightmap frame");
@@ -106,33 +131,49 @@ int run_compare(int argc, char** argv) {
     GpuScene gpu(scene);
     DirectRenderer renderer(gpu);
     renderer.set_lights(server.lights());
-    LightmapGi gi(lightmap);
+    LightmapGi gi(lightmap, direction);
     renderer.set_gi(&gi);
     renderer.set_output(aov == "direct" ? RenderOutput::Direct : aov == "indirect" ? RenderOutput::Indirect : RenderOutput::Combined);
-    const ByteImage native = to_display(renderer.render(camera, width, height), exposure);
-    const ByteImage web = read_png(web_png);
-    if (web.width != width || web.height != height)
-        throw std::runtime_error(cat("the page captured ", web.width, "x", web.height, ", expected ", width, "x", height));
-    write_png(out / "native.png", native);
-    const FloatImage a = display_values(native), b = display_values(web);
-    write_png(out / "diff.png", to_bytes(abs_difference(a, b, 4.0f)));
-    const double ssim = ssim_luminance(b, a);
-    double mean_abs = 0.0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i)
-        if (i % 4 != 3) mean_abs += std::abs(a.rgba[i] - b.rgba[i]) * 255.0;
-    mean_abs /= static_cast<double>(a.rgba.size()) * 0.75;
-
-    const nlohmann::json report = {{"scene", scene.source}, {"size", {width, height}}, {"lightmap", o.bake.lightmap},
-                                   {"voxels", o.bake.voxels}, {"crf", o.codec.crf}, {"codec", server.codec_string()},
-                                   {"tone_curve", nlohmann::json::parse(server.options().curve.json())},
-                                   {"camera", {{"eye", {camera.position.x, camera.position.y, camera.position.z}},
-                                               {"forward", {camera.forward.x, camera.forward.y, camera.forward.z}},
-                                               {"fov_y_deg", glm::degrees(camera.yfov)}}},
-                                   {"aov", aov}, {"ssim", ssim}, {"mean_abs_diff_8bit", mean_abs},
-                                   {"native", "native.png"}, {"web", "web.png"}, {"diff", "diff.png (x4)"}};
+    nlohmann::json views = nlohmann::json::array();
+    double min_ssim = 1.0;
+    for (std::size_t i = 0; i < cameras.size(); ++i) {
+        const Camera& c = cameras[i];
+        const std::string suffix = i == 0 ? "" : std::to_string(i);
+        const ByteImage native = to_display(renderer.render(c, width, height), exposure);
+        const std::filesystem::path web_png = out / ("web" + suffix + ".png");
+        const ByteImage web = read_png(web_png);
+        if (web.width != width || web.height != height)
+            throw std::runtime_error(cat("the page captured ", web.width, "x", web.height, ", expected ", width, "x", height));
+        write_png(out / ("native" + suffix + ".png"), native);
+        const FloatImage a = display_values(native), b = display_values(web);
+        write_png(out / ("diff" + suffix + ".png"), to_bytes(abs_difference(a, b, 4.0f)));
+        const double ssim = ssim_luminance(b, a);
+        double mean_abs = 0.0;
+        for (std::size_t k = 0; k < a.rgba.size(); ++k)
+            if (k % 4 != 3) mean_abs += std::abs(a.rgba[k] - b.rgba[k]) * 255.0;
+        mean_abs /= static_cast<double>(a.rgba.size()) * 0.75;
+        min_ssim = std::min(min_ssim, ssim);
+        views.push_back({{"camera", {{"eye", {c.position.x, c.position.y, c.position.z}},
+                                     {"forward", {c.forward.x, c.forward.y, c.forward.z}},
+                                     {"fov_y_deg", glm::degrees(c.yfov)}}},
+                         {"ssim", ssim}, {"mean_abs_diff_8bit", mean_abs},
+                         {"native", "native" + suffix + ".png"}, {"web", "web" + suffix + ".png"},
+                         {"diff", "diff" + suffix + ".png (x4)"}});
+        std::printf("native vs web%s: SSIM %.4f, mean |difference| %.2f/255 (%s, %dx%d, lightmap %d, crf %.0f, specular %s)\n",
+                    suffix.empty() ? "" : cat(" (page ", i + 1, ")").c_str(), ssim, mean_abs, aov.c_str(), width, height,
+                    o.bake.lightmap, o.codec.crf, to_string(o.bake.specular));
+    }
+    nlohmann::json report = {{"scene", scene.source}, {"size", {width, height}}, {"lightmap", o.bake.lightmap},
+                             {"voxels", o.bake.voxels}, {"crf", o.codec.crf}, {"codec", server.codec_string()},
+                             {"specular", to_string(o.bake.specular)},
+                             {"streams_encoded", shared ? 1 : static_cast<int>(cameras.size())},
+                             {"frames_encoded", server.frames_encoded()},
+                             {"tone_curve", nlohmann::json::parse(server.options().curve.json())}, {"aov", aov},
+                             {"ssim", views[0]["ssim"]}, {"mean_abs_diff_8bit", views[0]["mean_abs_diff_8bit"]},
+                             {"camera", views[0]["camera"]}, {"native", "native.png"}, {"web", "web.png"},
+                             {"diff", "diff.png (x4)"}, {"ssim_min", min_ssim}, {"views", views}};
     std::ofstream(out / "compare.json") << report.dump(1) << '\n';
-    std::printf("native vs web: SSIM %.4f, mean |difference| %.2f/255 (%s, %dx%d, lightmap %d, crf %.0f); wrote %s\n", ssim,
-                mean_abs, aov.c_str(), width, height, o.bake.lightmap, o.codec.crf, (out / "compare.json").c_str());
+    std::printf("wrote %s (lowest SSIM %.4f over %zu page(s))\n", (out / "compare.json").c_str(), min_ssim, cameras.size());
     return 0;
 }
 

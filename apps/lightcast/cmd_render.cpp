@@ -88,7 +88,7 @@ int run_render(int argc, char** argv) {
             gi = std::make_unique<LightmapGi>(lm);
         } else {
             bake_now();
-            gi = std::make_unique<LightmapGi>(baker->lightmap());
+            gi = std::make_unique<LightmapGi>(baker->lightmap(), baker->directional() ? baker->direction() : 0);
         }
     } else if (gi_mode == "screen-vct") {
         bake_now();

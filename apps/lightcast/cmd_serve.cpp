@@ -37,8 +37,9 @@ int run_serve(int argc, char** argv) {
         .option("--fps", "F", "server frames per second", "30")
         .option("--bitrate", "KBPS", "target bitrate in kbit/s (default: constant quality --crf)")
         .option("--crf", "Q", "x264 constant quality (lower is better)", "18")
-        .flag("--shared-stream", "one broadcast stream whose specular part follows the newest camera\n"
-                "(default: each client gets its own stream with the specular part of its own view)")
+        .flag("--shared-stream", "--specular view: one broadcast stream whose specular part follows the newest\n"
+                "camera (default: each client gets its own stream with the specular part of its own view;\n"
+                "--specular directional always has one stream for everyone)")
         .option("--tone", "EXPOSURE,WHITE", "fixed log1p tone curve (default: fitted to the first lightmap)")
         .option("--token", "T", "secret that light edits must carry (default: edits refused)")
         .option("--fill-rows", "N", "fill budget: lightmap rows swept for stale texels per frame", "64")

@@ -28,6 +28,7 @@ uniform float u_normal_offset;   // start offset along the normal, in voxels
 uniform int u_cone_count;
 uniform float u_cone_tan;        // tan(half aperture) of the diffuse cones
 uniform vec4 u_cones[LC_MAX_CONES];   // tangent-space unit directions (z = normal), w = weight
+uniform mat3 u_l1_fit;           // directional specular: inverse scatter of the cones around n/2
 
 // Duff et al. 2017: a continuous orthonormal basis around n.
 mat3 lc_tangent_frame(vec3 n) {
@@ -172,12 +173,19 @@ vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
 // weighted by its cosine, normalised so a uniform radiance L gives L.
 // `buried` is the smallest first-step opacity over the cones: near 1 when
 // every cone starts blocked, i.e. the point lies inside or behind geometry.
-vec3 lc_trace_diffuse(vec3 p, vec3 n, out float buried) {
+// `directional` (docs/gi.md, directional specular): the same cones' incident
+// luminance as Y(w) ~ Y (1 + u.(w - n/2)), a least-squares fit over the cones
+// (u_l1_fit: the inverse of their tangent-space scatter): w = Y (the fit at
+// n/2, the mean luminance for a symmetric cone set), xyz = u in world space.
+vec3 lc_trace_diffuse_directional(vec3 p, vec3 n, out float buried, out vec4 directional) {
     mat3 frame = lc_tangent_frame(n);
     vec3 origin = p + n * (u_voxel_size * u_normal_offset);
     float max_distance = u_grid_size * 1.7320508;
     vec3 sum = vec3(0.0);
     float weight = 0.0;
+    float solid = 0.0, lum = 0.0;   // sums over cones of w and w Y
+    vec3 lum_dir = vec3(0.0);       // of w Y (c - n/2), tangent space
+    vec3 dir_sum = vec3(0.0);       // of w (c - n/2)
     buried = 1.0;
     for (int i = 0; i < u_cone_count; ++i) {
         vec3 dir = frame * u_cones[i].xyz;
@@ -185,10 +193,30 @@ vec3 lc_trace_diffuse(vec3 p, vec3 n, out float buried) {
         float w = u_cones[i].w * max(u_cones[i].z, 0.0);
         sum += r.rgb * w;
         weight += w;
+        float y = dot(r.rgb, vec3(0.2126, 0.7152, 0.0722));
+        vec3 centred = u_cones[i].xyz - vec3(0.0, 0.0, 0.5);
+        solid += u_cones[i].w;
+        lum += u_cones[i].w * y;
+        lum_dir += u_cones[i].w * y * centred;
+        dir_sum += u_cones[i].w * centred;
         vec3 first = (origin + dir * u_voxel_size - u_grid_origin) / u_grid_size;
         buried = min(buried, textureLod(u_radiance, first, 0.0).a);
     }
+    // Least squares with a free intercept: the gradient from the covariance
+    // of Y and the cone directions, the intercept at n/2 from the mean. A
+    // strongly one-sided field could put it near 0: keep it a part of the
+    // mean (u then saturates instead of blowing up).
+    float mean_y = solid > 0.0 ? lum / solid : 0.0;
+    vec3 gradient = u_l1_fit * ((lum_dir - mean_y * dir_sum) / max(solid, 1e-8));
+    float at_half = max(mean_y - dot(gradient, dir_sum / max(solid, 1e-8)), 0.25 * mean_y);
+    vec3 u = at_half > 1e-8 ? frame * (gradient / at_half) : vec3(0.0);
+    directional = vec4(u, at_half);
     return weight > 0.0 ? sum / weight : vec3(0.0);
+}
+
+vec3 lc_trace_diffuse(vec3 p, vec3 n, out float buried) {
+    vec4 unused;
+    return lc_trace_diffuse_directional(p, n, buried, unused);
 }
 
 // Specular: one cone along the mirror direction, aperture from roughness;

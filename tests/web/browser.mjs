@@ -24,6 +24,13 @@ export async function launch({ width = 640, height = 480 } = {}) {
   return {
     page,
     console: console_,
+    // Another tab of the same browser (its console messages go to the same list).
+    async newPage() {
+      const p = await context.newPage();
+      p.on('console', (m) => console_.push({ type: m.type(), text: m.text() }));
+      p.on('pageerror', (e) => console_.push({ type: 'error', text: `page error: ${e.message}` }));
+      return p;
+    },
     async close() {
       await context.close();
       rmSync(profile, { recursive: true, force: true });

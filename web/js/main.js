@@ -86,7 +86,8 @@ async function main() {
       }).catch((e) => report(`scene ${hello.scene_url}: ${e.message}`));
     },
     onFrame: (frame, header, hello) => {
-      renderer.setLightmapFrame(frame, hello.lightmap_size, [hello.tone_curve.exposure, hello.tone_curve.white]);
+      renderer.setLightmapFrame(frame, hello.lightmap_size, [hello.tone_curve.exposure, hello.tone_curve.white],
+                                hello.frame_layout);
     },
     onLights: (lights) => renderer.setLights(lights),
     onStats: (s) => { server = s; },

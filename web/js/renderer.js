@@ -18,6 +18,7 @@ export class Renderer {
     this.output = 0;
     this.lightmapSize = 0;
     this.tone = [1, 64];
+    this.directional = false;
     this.lights = [];
   }
 
@@ -122,12 +123,15 @@ export class Renderer {
     if (this.scene) this.renderShadows();
   }
 
-  setLightmapFrame(frame, lightmapSize, tone) {
+  // `layout`: the hello's frame_layout (rgb_left_alpha_right, or
+  // directional_l1: the specular part is evaluated here for this eye).
+  setLightmapFrame(frame, lightmapSize, tone, layout = 'rgb_left_alpha_right') {
     const gl = this.gl;
     gl.bindTexture(gl.TEXTURE_2D, this.lightmap);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE, frame);
     this.lightmapSize = lightmapSize;
     this.tone = tone;
+    this.directional = layout === 'directional_l1';
   }
 
   bindMaterial(program, m) {
@@ -247,6 +251,7 @@ export class Renderer {
     gl.uniform1f(p.loc('u_lightmap_size'), Math.max(this.lightmapSize, 1));
     gl.uniform2fv(p.loc('u_tone'), this.tone);
     gl.uniform1f(p.loc('u_exposure_ev'), this.exposure);
+    gl.uniform1i(p.loc('u_directional'), this.directional ? 1 : 0);
     gl.bindVertexArray(this.emptyVao);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
     gl.bindVertexArray(null);
@@ -272,6 +277,7 @@ export class Renderer {
     gl.uniform2fv(p.loc('u_tone'), this.tone);
     gl.uniform1f(p.loc('u_exposure_ev'), this.exposure);
     gl.uniform1i(p.loc('u_output'), this.output);
+    gl.uniform1i(p.loc('u_directional'), this.directional ? 1 : 0);
     gl.bindBufferBase(gl.UNIFORM_BUFFER, 0, this.lightBuffer);
     gl.activeTexture(gl.TEXTURE0 + UNIT.lightmap);
     gl.bindTexture(gl.TEXTURE_2D, this.lightmap);
