@@ -236,7 +236,8 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
     std::vector<Light> current = scene.lights;
     lights.update(gpu, current);
     LightmapBaker baker(gpu, lights, options.bake);
-    UpdateScheduler scheduler({options.bake.lightmap, options.fill_rows_per_frame, options.bake.bounces - 1});
+    UpdateScheduler scheduler({options.bake.lightmap, options.fill_rows_per_frame, options.bake.bounces - 1,
+                               options.bake.specular == SpecularMode::View});
     DeadReckoning reckoning;
     std::set<int> dumps(script.dump_frames.begin(), script.dump_frames.end());
 

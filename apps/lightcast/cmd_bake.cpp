@@ -134,6 +134,8 @@ int run_bake(int argc, char** argv) {
                 "RGB becomes the inverse-variance blend of both, converging to the path-traced answer\n"
                 "(0 = none; texels stop at --refine-target-se). See docs/refinement.md", "0")
         .option("--out", "LM.exr", "the lightmap (RGBA float EXR)")
+        .option("--direction-out", "U.exr", "--specular directional: the gradient texture (xyz = u; default: LM.direction.exr\n"
+                "beside --out; render --direction-in reads it)")
         .option("--preview", "LM.png", "RGB and A side by side, display-encoded")
         .option("--exposure", "EV", "exposure of the preview in stops", "0")
         .option("--stats", "stats.json", "sizes, NaN count and per-stage CPU/GPU milliseconds")
@@ -218,6 +220,13 @@ int run_bake(int argc, char** argv) {
                     refiner.converged() ? "converged" : cat(rs.open, " texels still open").c_str());
     }
     write_image(out, lightmap);
+    if (baker.directional()) {
+        std::filesystem::path direction_out = out;
+        direction_out.replace_extension(".direction.exr");
+        if (auto d = args.get("--direction-out")) direction_out = *d;
+        write_image(direction_out, baker.read_texture(baker.direction()));
+        std::printf("wrote %s (directional specular: the gradient u)\n", direction_out.c_str());
+    }
     if (auto preview = args.get("--preview")) write_image(*preview, preview_of(lightmap), exposure);
 
     nlohmann::json report = bake_stats_json(stats, bake);

@@ -256,7 +256,7 @@ int run_bench_sweep(int argc, char** argv) {
                 if (s.group == "default") write_image(out / "view_default_indirect.png", ind, 2.0f);
             }
             // Camera-move frames through the scheduler, as a session runs them.
-            UpdateScheduler scheduler({n, 64});
+            UpdateScheduler scheduler({n, 64, 0, bo.specular == SpecularMode::View});
             scheduler.plan({true, false, false});   // the scene load: bake() did it
             DeadReckoning reckoning;
             reckoning.add(moving_pose(0));

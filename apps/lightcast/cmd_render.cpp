@@ -39,6 +39,8 @@ int run_render(int argc, char** argv) {
                 "indirect light: none; the lightmap through TEXCOORD_1 (from --lightmap-in, else baked\n"
                 "now); or the same cones traced per pixel (the view-dependent reference)", "none")
         .option("--lightmap-in", "LM.exr", "a lightmap from 'lightcast bake' (same scene and --lightmap)")
+        .option("--direction-in", "U.exr", "with --lightmap-in: its directional-specular gradient (bake --specular\n"
+                "directional writes LM.direction.exr); the specular part is then evaluated for this camera")
         .option("--aov", "combined|direct|indirect|albedo", "what to write", "combined")
         .option("--exposure", "EV", "exposure in stops applied before PNG encoding", "0")
         .option("--shadow-res", "N", "shadow map resolution in texels", "1024")
@@ -85,7 +87,14 @@ int run_render(int argc, char** argv) {
             if (lm.width != bake.lightmap || lm.height != bake.lightmap)
                 throw UsageError(cat(*in, " is ", lm.width, "x", lm.height, " but --lightmap is ", bake.lightmap,
                                      " (pass the --lightmap it was baked with)"));
-            gi = std::make_unique<LightmapGi>(lm);
+            FloatImage direction;
+            if (auto d = args.get("--direction-in")) {
+                direction = read_exr(*d);
+                if (direction.width != lm.width || direction.height != lm.height)
+                    throw UsageError(cat(*d, " is ", direction.width, "x", direction.height, " but ", *in, " is ", lm.width,
+                                         "x", lm.height));
+            }
+            gi = std::make_unique<LightmapGi>(lm, direction);
         } else {
             bake_now();
             gi = std::make_unique<LightmapGi>(baker->lightmap(), baker->directional() ? baker->direction() : 0);

@@ -27,7 +27,9 @@ StudioSession::StudioSession(Scene scene, const AtlasStats& atlas, const Session
     server_ = std::make_unique<RenderServer>(scene_, o);
     renderer_ = std::make_unique<DirectRenderer>(server_->gpu_scene());
     renderer_->set_lights(server_->lights());
-    gi_ = std::make_unique<LightmapGi>(server_->published_lightmap());
+    // Directional specular: the view evaluates it for the studio's own eye.
+    gi_ = std::make_unique<LightmapGi>(server_->published_lightmap(),
+                                       server_->directional() ? server_->baker().direction() : 0);
     renderer_->set_gi(gi_.get());
     valid_texels_ = server_->baker().tsg().count_valid();
 }
