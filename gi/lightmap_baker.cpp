@@ -4,6 +4,22 @@
 #include <stdexcept>
 
 namespace lc {
+namespace {
+
+// A lightmap-sized RGBA16F texture, bilinear and clamped (what renderers sample), zeroed.
+Texture sampled_lightmap_texture(int size) {
+    Texture t = Texture::create(GL_TEXTURE_2D);
+    glTextureStorage2D(t.id(), 1, GL_RGBA16F, size, size);
+    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearTexImage(t.id(), 0, GL_RGBA, GL_FLOAT, zero);
+    return t;
+}
+
+}  // namespace
 
 LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, const BakeOptions& options)
     : scene_(scene),
@@ -18,27 +34,12 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
       bounce_(grid_),
       dilation_(options.lightmap),
       marker_(options.lightmap, options.marker),
-      lightmap_(Texture::create(GL_TEXTURE_2D)),
+      lightmap_(sampled_lightmap_texture(options.lightmap)),
       stale_(Texture::create(GL_TEXTURE_2D)),
       previous_bounce_input_(Texture::create(GL_TEXTURE_2D)) {
     if (options.bounces < 1 || options.bounces > 16) throw std::invalid_argument("bounces must be in [1, 16]");
-    glTextureStorage2D(lightmap_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
     glTextureStorage2D(previous_bounce_input_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
-    glTextureParameteri(lightmap_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(lightmap_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(lightmap_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(lightmap_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    const float zero[4] = {0, 0, 0, 0};
-    glClearTexImage(lightmap_.id(), 0, GL_RGBA, GL_FLOAT, zero);
-    if (options.specular == SpecularMode::Directional) {
-        direction_ = Texture::create(GL_TEXTURE_2D);
-        glTextureStorage2D(direction_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
-        glTextureParameteri(direction_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTextureParameteri(direction_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTextureParameteri(direction_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTextureParameteri(direction_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        glClearTexImage(direction_.id(), 0, GL_RGBA, GL_FLOAT, zero);
-    }
+    if (options.specular == SpecularMode::Directional) direction_ = sampled_lightmap_texture(options.lightmap);
     glTextureStorage2D(stale_.id(), 1, GL_R8UI, options.lightmap, options.lightmap);
     const GLuint one = 1;
     glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);

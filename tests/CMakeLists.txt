@@ -52,6 +52,10 @@ cli_test(atlas.cornell ok "0 overlapping texels"
          ${LC} atlas --lightmap 128 --out ${CLI_OUT}/cornell.gltf --stats ${CLI_OUT}/atlas.json)
 cli_test(error.missing-scene fail "nope.gltf: no such file" ${LC} render --scene ${CLI_OUT}/nope.gltf --out ${CLI_OUT}/x.png)
 cli_test(error.bad-flag fail "unknown argument '--sise'" ${LC} render --sise 3x3)
+# A baked lightmap rendered from its file: the size comes from the EXR (no --lightmap), and a
+# directional bake's gradient file goes with it.
+cli_test(render.lightmap-in-directional ok "wrote .*lm48.direction.exr.*wrote .*lm48.png .32x24, camera 'front', gi lightmap"
+         sh -c "'${LC}' bake --lightmap 48 --voxels 16 --bounces 1 --specular directional --out '${CLI_OUT}/lm48.exr' && '${LC}' render --gi lightmap --lightmap-in '${CLI_OUT}/lm48.exr' --direction-in '${CLI_OUT}/lm48.direction.exr' --size 32x24 --out '${CLI_OUT}/lm48.png'")
 cli_test(error.bad-specular fail "--specular: specular mode 'sideways': expected view or directional"
          ${LC} render --specular sideways --out ${CLI_OUT}/x.png)
 cli_test(error.missing-out fail "--out is required" ${LC} render)

@@ -10,6 +10,7 @@
 #include "gi/gi_sources.h"
 
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <memory>
 
@@ -38,7 +39,8 @@ int run_render(int argc, char** argv) {
         .option("--gi", "none|lightmap|screen-vct",
                 "indirect light: none; the lightmap through TEXCOORD_1 (from --lightmap-in, else baked\n"
                 "now); or the same cones traced per pixel (the view-dependent reference)", "none")
-        .option("--lightmap-in", "LM.exr", "a lightmap from 'lightcast bake' (same scene and --lightmap)")
+        .option("--lightmap-in", "LM.exr", "a lightmap from 'lightcast bake' (same scene; its size is the --lightmap\n"
+                "unless that is given)")
         .option("--direction-in", "U.exr", "with --lightmap-in: its directional-specular gradient (bake --specular\n"
                 "directional writes LM.direction.exr); the specular part is then evaluated for this camera")
         .option("--aov", "combined|direct|indirect|albedo", "what to write", "combined")
@@ -60,6 +62,12 @@ int run_render(int argc, char** argv) {
     DirectRendererOptions options;
     options.shadow_resolution = parse_int("--shadow-res", args.require("--shadow-res"), 16, 8192);
     BakeOptions bake = bake_options_from_args(args);
+    // A lightmap from a file sets the atlas size unless --lightmap says otherwise.
+    std::optional<FloatImage> lightmap_in;
+    if (auto in = args.get("--lightmap-in"); in && gi_mode == "lightmap") {
+        lightmap_in = read_exr(*in);
+        if (!args.has("--lightmap")) bake.lightmap = lightmap_in->width;
+    }
 
     Scene scene = load_scene_from_args(args);
     const Camera camera = camera_from_args(args, scene);
@@ -83,7 +91,7 @@ int run_render(int argc, char** argv) {
     };
     if (gi_mode == "lightmap") {
         if (auto in = args.get("--lightmap-in")) {
-            const FloatImage lm = read_exr(*in);
+            const FloatImage& lm = *lightmap_in;
             if (lm.width != bake.lightmap || lm.height != bake.lightmap)
                 throw UsageError(cat(*in, " is ", lm.width, "x", lm.height, " but --lightmap is ", bake.lightmap,
                                      " (pass the --lightmap it was baked with)"));
