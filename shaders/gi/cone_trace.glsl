@@ -28,7 +28,7 @@ uniform float u_normal_offset;   // start offset along the normal, in voxels
 uniform int u_cone_count;
 uniform float u_cone_tan;        // tan(half aperture) of the diffuse cones
 uniform vec4 u_cones[LC_MAX_CONES];   // tangent-space unit directions (z = normal), w = weight
-uniform mat3 u_l1_fit;           // directional specular: inverse scatter of the cones around n/2
+uniform mat3 u_l1_fit;           // directional specular: inverse scatter of the cone directions (directional_fit_matrix)
 
 // Duff et al. 2017: a continuous orthonormal basis around n.
 mat3 lc_tangent_frame(vec3 n) {
