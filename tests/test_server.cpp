@@ -349,6 +349,18 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
     CHECK(f.server->lightmap().rgba == before.rgba);
 }
 
+TEST_CASE("a lightmap too large for one H.264 frame is refused before the bake, naming the limit", "[server][directional]") {
+    const auto make = [](int lightmap, SpecularMode mode) {
+        ServerFixture f("secret", 64, [&](RenderServerOptions& o) {
+            o.bake.lightmap = lightmap;
+            o.bake.specular = mode;
+        });
+    };
+    CHECK_THROWS_WITH(make(2048, SpecularMode::Directional),
+                      Catch::Contains("4096x4096") && Catch::Contains("at most 1536 with directional specular"));
+    CHECK_THROWS_WITH(make(4096, SpecularMode::View), Catch::Contains("8192x4096"));
+}
+
 TEST_CASE("a light moved in process (the studio with --serve) reaches connected clients", "[server]") {
     ServerFixture f;
     WsTestClient c(f.server->port(), f.pump());

@@ -76,6 +76,15 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
                   options_.bake.specular == SpecularMode::View}) {
     // Directional specular needs no eye: one stream serves every viewer.
     if (directional()) options_.per_client_specular = false;
+    // The video frame must fit an H.264 level: say so before the (long) first bake.
+    const int n = options_.bake.lightmap;
+    try {
+        h264_level_for(2 * n, directional() ? 2 * n : n, options_.codec.fps);
+    } catch (const std::exception& e) {
+        throw std::runtime_error(cat("--lightmap ", n, directional() ? " with --specular directional" : "", " streams ", 2 * n,
+                                     "x", directional() ? 2 * n : n, " frames: ", e.what(),
+                                     "; use a smaller --lightmap (at most 1536 with directional specular, 2048 without)"));
+    }
     lights_.update(gpu_, current_lights_);
     baker_ = std::make_unique<LightmapBaker>(gpu_, lights_, options_.bake);
     last_ = baker_->run_frame(scheduler_.plan({true, false, false}), {});
