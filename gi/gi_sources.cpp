@@ -4,13 +4,8 @@ namespace lc {
 namespace {
 
 Texture upload_rgba16f(const FloatImage& image) {
-    Texture t = Texture::create(GL_TEXTURE_2D);
-    glTextureStorage2D(t.id(), 1, GL_RGBA16F, image.width, image.height);
+    Texture t = create_texture_2d(GL_RGBA16F, image.width, image.height, GL_LINEAR);
     glTextureSubImage2D(t.id(), 0, 0, 0, image.width, image.height, GL_RGBA, GL_FLOAT, image.rgba.data());
-    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     return t;
 }
 

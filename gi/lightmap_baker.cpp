@@ -8,12 +8,7 @@ namespace {
 
 // A lightmap-sized RGBA16F texture, bilinear and clamped (what renderers sample), zeroed.
 Texture sampled_lightmap_texture(int size) {
-    Texture t = Texture::create(GL_TEXTURE_2D);
-    glTextureStorage2D(t.id(), 1, GL_RGBA16F, size, size);
-    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    Texture t = create_texture_2d(GL_RGBA16F, size, size, GL_LINEAR);
     const float zero[4] = {0, 0, 0, 0};
     glClearTexImage(t.id(), 0, GL_RGBA, GL_FLOAT, zero);
     return t;

@@ -8,15 +8,7 @@
 namespace lc {
 namespace {
 
-Texture make_target(GLenum format, int resolution) {
-    Texture t = Texture::create(GL_TEXTURE_2D);
-    glTextureStorage2D(t.id(), 1, format, resolution, resolution);
-    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    return t;
-}
+Texture make_target(GLenum format, int resolution) { return create_texture_2d(format, resolution, resolution, GL_NEAREST); }
 
 }  // namespace
 

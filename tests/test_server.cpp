@@ -131,6 +131,27 @@ double share_closer_to_own(const ByteImage& decoded, const ByteImage& own, const
     return n ? double(closer) / double(n) : 0.0;
 }
 
+// Two clients' streams decoded until neither gets a frame for 600 ms.
+struct TwoStreams {
+    ByteImage last_a, last_b;   // the last picture each decoded
+    int frames_a = 0, frames_b = 0;
+};
+TwoStreams decode_until_quiet(WsTestClient& a, WsTestClient& b, ServerFixture& f) {
+    TwoStreams r;
+    test::Decoder dec_a, dec_b;
+    for (bool any = true; any;) {
+        any = false;
+        for (auto [c, dec, last, n] : {std::tuple{&a, &dec_a, &r.last_a, &r.frames_a}, std::tuple{&b, &dec_b, &r.last_b, &r.frames_b}}) {
+            if (auto frame = next_frame(*c, f, nullptr, 600)) {
+                REQUIRE(dec->decode(frame->second, *last));
+                ++*n;
+                any = true;
+            }
+        }
+    }
+    return r;
+}
+
 }  // namespace
 
 TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[server]") {
@@ -217,19 +238,7 @@ TEST_CASE("each client's stream carries the specular part of its own view", "[se
     b.send_text(camera_json(0.1, {0.8f, 0.4f, 3.0f}));
     // Decode both streams until they fall quiet (the camera is still: the
     // fill finishes and frames stop).
-    test::Decoder dec_a, dec_b;
-    ByteImage last_a, last_b;
-    int frames_a = 0, frames_b = 0;
-    for (bool any = true; any;) {
-        any = false;
-        for (auto [c, dec, last, n] : {std::tuple{&a, &dec_a, &last_a, &frames_a}, std::tuple{&b, &dec_b, &last_b, &frames_b}}) {
-            if (auto frame = next_frame(*c, f, nullptr, 600)) {
-                REQUIRE(dec->decode(frame->second, *last));
-                ++*n;
-                any = true;
-            }
-        }
-    }
+    const auto [last_a, last_b, frames_a, frames_b] = decode_until_quiet(a, b, f);
     REQUIRE(frames_a >= 2);
     REQUIRE(frames_b >= 2);
     const FloatImage lm_a = f.server->client_lightmap(id_a), lm_b = f.server->client_lightmap(id_b);
@@ -267,22 +276,7 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
     a.send_text(camera_json(0.1, {-0.8f, 1.2f, 3.0f}));
     b.send_text(camera_json(0.1, {0.8f, 0.4f, 3.0f}));
     // Both decode until the stream falls quiet (the fill ends).
-    test::Decoder dec_a, dec_b;
-    ByteImage last_a, last_b;
-    int frames_a = 0, frames_b = 0;
-    const auto drain = [&] {
-        for (bool any = true; any;) {
-            any = false;
-            for (auto [c, dec, last, n] : {std::tuple{&a, &dec_a, &last_a, &frames_a}, std::tuple{&b, &dec_b, &last_b, &frames_b}}) {
-                if (auto frame = next_frame(*c, f, nullptr, 600)) {
-                    REQUIRE(dec->decode(frame->second, *last));
-                    ++*n;
-                    any = true;
-                }
-            }
-        }
-    };
-    drain();
+    const auto [last_a, last_b, frames_a, frames_b] = decode_until_quiet(a, b, f);
     REQUIRE(frames_a >= 1);
     REQUIRE(frames_b >= 1);
     REQUIRE(last_a.width == int(hello.frame_width));

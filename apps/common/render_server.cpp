@@ -482,8 +482,8 @@ void RenderServer::send_shared_frame(bool changed) {
     bool is_key = false;
     std::vector<std::uint8_t> au;
     try {
-        const std::optional<FloatImage> dir = directional() ? std::optional<FloatImage>(direction()) : std::nullopt;
-        au = shared_encoder_->encode(lightmap(), dir ? &*dir : nullptr, need_key, &is_key);
+        const FloatImage dir = direction();   // empty in View mode
+        au = shared_encoder_->encode(lightmap(), directional() ? &dir : nullptr, need_key, &is_key);
         encoder_failures_ = 0;
     } catch (const std::exception& e) {
         // A fresh encoder and a key frame for everyone next frame; give up
