@@ -1,13 +1,13 @@
 # lc_streaming: what goes to web clients. lightmap_codec = HDR lightmap -> H.264
 # (libx264) for WebCodecs, see docs/codec.md; protocol = lightcast.v1 messages
-# as pure code, see docs/protocol.md; stream_server = HTTP + WebSocket on one
-# port (libwebsockets).
+# as pure code, see docs/protocol.md; prometheus_text = what /metrics answers;
+# stream_server = HTTP + WebSocket on one port (libwebsockets).
 if(NOT TARGET PkgConfig::X264)
   pkg_check_modules(X264 REQUIRED IMPORTED_TARGET GLOBAL x264)
 endif()
 
 # The wire protocol is pure code: no x264, no GL, no sockets.
-add_library(lc_protocol STATIC protocol.cpp)
+add_library(lc_protocol STATIC protocol.cpp prometheus_text.cpp)
 target_include_directories(lc_protocol PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(lc_protocol PUBLIC glm::glm nlohmann_json::nlohmann_json)
 

@@ -38,7 +38,7 @@ int http_callback(lws* wsi, lws_callback_reasons reason, void* user, void* in, s
 struct StreamServer::Impl {
     lws_sorted_usec_list_t wake = {};   // bounds how long one service() may sleep
     lws_protocols protocols[3] = {};
-    lws_http_mount status_mount = {}, scene_mount = {}, shader_mount = {}, web_mount = {};
+    lws_http_mount status_mount = {}, metrics_mount = {}, health_mount = {}, scene_mount = {}, shader_mount = {}, web_mount = {};
     lws_protocol_vhost_options mimetypes[10] = {};
 };
 
@@ -89,7 +89,15 @@ StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
     m.status_mount.mountpoint_len = 7;
     m.status_mount.origin = "http";
     m.status_mount.origin_protocol = LWSMPRO_CALLBACK;
-    m.status_mount.mount_next = &m.scene_mount;
+    m.status_mount.mount_next = &m.metrics_mount;
+    m.metrics_mount = m.status_mount;
+    m.metrics_mount.mountpoint = "/metrics";
+    m.metrics_mount.mountpoint_len = 8;
+    m.metrics_mount.mount_next = &m.health_mount;
+    m.health_mount = m.status_mount;
+    m.health_mount.mountpoint = "/healthz";
+    m.health_mount.mountpoint_len = 8;
+    m.health_mount.mount_next = &m.scene_mount;
 
     lws_context_creation_info info = {};
     info.port = options_.port;   // 0: the kernel picks a free port
@@ -345,19 +353,34 @@ bool StreamServer::origin_allowed(lws* wsi) const {
 int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t) {
     auto* session = static_cast<SessionData*>(user);
     if (reason == LWS_CALLBACK_HTTP) {
-        // Requests no file mount answered land here: /status, or a 404. lws's
-        // file mounts already refuse paths that climb out of their folder.
+        // Requests no file mount answered land here: the endpoints, or a 404.
+        // lws's file mounts already refuse paths that climb out of their folder.
         (void)in;
         char uri[256] = {};
-        if (lws_hdr_copy(wsi, uri, sizeof(uri), WSI_TOKEN_GET_URI) < 0 || std::strcmp(uri, "/status") != 0) {
+        if (lws_hdr_copy(wsi, uri, sizeof(uri), WSI_TOKEN_GET_URI) < 0) uri[0] = 0;
+        int status = HTTP_STATUS_OK;
+        const char* type = "application/json";
+        std::string body;
+        if (std::strcmp(uri, "/status") == 0) {
+            body = hooks_.status_json ? hooks_.status_json() : "{}";
+        } else if (std::strcmp(uri, "/metrics") == 0) {
+            body = hooks_.metrics_text ? hooks_.metrics_text() : "";
+            type = "text/plain; version=0.0.4; charset=utf-8";
+        } else if (std::strcmp(uri, "/healthz") == 0) {
+            const std::string problem = hooks_.health ? hooks_.health() : "";
+            status = problem.empty() ? HTTP_STATUS_OK : HTTP_STATUS_SERVICE_UNAVAILABLE;
+            body = problem.empty() ? "ok\n" : problem + "\n";
+            type = "text/plain; charset=utf-8";
+        } else {
             if (lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, nullptr)) return 1;
             return lws_http_transaction_completed(wsi) ? 1 : 0;
         }
         session->status_pending = true;
-        std::string body = hooks_.status_json ? hooks_.status_json() : "{}";
         unsigned char buffer[LWS_PRE + 1024];
         unsigned char *p = buffer + LWS_PRE, *end = buffer + sizeof(buffer);
-        if (lws_add_http_common_headers(wsi, HTTP_STATUS_OK, "application/json", body.size(), &p, end) ||
+        if (lws_add_http_common_headers(wsi, static_cast<unsigned>(status), type, body.size(), &p, end) ||
+            lws_add_http_header_by_token(wsi, WSI_TOKEN_HTTP_CACHE_CONTROL,
+                                         reinterpret_cast<const unsigned char*>("no-store"), 8, &p, end) ||
             lws_finalize_write_http_header(wsi, buffer + LWS_PRE, &p, end))
             return 1;
         std::vector<unsigned char> out(LWS_PRE + body.size());

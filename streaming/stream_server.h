@@ -1,5 +1,5 @@
-// One port for everything: HTTP serves the web page, the atlased scene and a
-// status endpoint; a WebSocket (subprotocol lightcast.v1) carries JSON control
+// One port for everything: HTTP serves the web page, the atlased scene and
+// the /status, /metrics and /healthz endpoints; a WebSocket (subprotocol lightcast.v1) carries JSON control
 // messages and binary lightmap frames. Single-threaded: the owner calls
 // service() between frames. No GL and no GI here: the owner decides what to
 // send (streaming never includes GL headers).
@@ -44,6 +44,10 @@ struct StreamServerHooks {
     std::function<void(int client, std::string_view bytes)> on_binary;  // clients send none in v1
     std::function<void(int client)> on_close;
     std::function<std::string()> status_json;                       // GET /status
+    std::function<std::string()> metrics_text;                      // GET /metrics (Prometheus text)
+    // GET /healthz: empty when healthy (200 "ok"), else the reason (503).
+    // Answered by the service loop itself, so a hung loop answers nothing.
+    std::function<std::string()> health;
 };
 
 class StreamServer {

@@ -14,7 +14,9 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <sstream>
 
 using namespace lc;
 using lc::WsMessage;
@@ -180,6 +182,41 @@ TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[
     CHECK(http_get(f.server->port(), "/scene/scene.gltf", f.pump()).first == 200);
     CHECK(http_get(f.server->port(), "/scene/../../etc/passwd", f.pump()).first == 404);
     CHECK(http_get(f.server->port(), "/no-such-file.js", f.pump()).first == 404);
+}
+
+TEST_CASE("the server answers /healthz and /metrics in the Prometheus text format", "[server]") {
+    ServerFixture f;
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    REQUIRE(next_frame(c, f));   // the key frame: at least one frame sent
+    const auto [health, health_body] = http_get(f.server->port(), "/healthz", f.pump());
+    CHECK(health == 200);
+    CHECK(health_body == "ok\n");
+    const auto [status, body] = http_get(f.server->port(), "/metrics", f.pump());
+    REQUIRE(status == 200);
+    // Every sample line: name{labels} value; the families we promise are there.
+    std::map<std::string, double> samples;
+    std::istringstream lines(body);
+    for (std::string line; std::getline(lines, line);) {
+        if (line.empty() || line[0] == '#') continue;
+        const auto space = line.rfind(' ');
+        REQUIRE(space != std::string::npos);
+        samples[line.substr(0, space)] = std::stod(line.substr(space + 1));
+    }
+    CHECK(samples.at("lightcast_clients") == 1);
+    CHECK(samples.at("lightcast_frames_sent_total") >= 1);
+    CHECK(samples.at("lightcast_bytes_sent_total") > 0);
+    CHECK(samples.at("lightcast_frames_computed_total") >= 1);
+    CHECK(samples.count("lightcast_marked_texels") == 1);
+    CHECK(samples.at("lightcast_refine_enabled") == 0);
+    const double count = samples.at("lightcast_frame_duration_milliseconds_count");
+    CHECK(count >= 1);
+    CHECK(samples.at("lightcast_frame_duration_milliseconds_bucket{le=\"+Inf\"}") == count);
+    CHECK(samples.at("lightcast_frame_duration_milliseconds_bucket{le=\"1\"}") <=
+          samples.at("lightcast_frame_duration_milliseconds_bucket{le=\"5000\"}"));
+    CHECK(body.find("# TYPE lightcast_frames_sent_total counter") != std::string::npos);
+    CHECK(body.find("# TYPE lightcast_frame_duration_milliseconds histogram") != std::string::npos);
+    CHECK(body.find("lightcast_info{scene=\"builtin:cornell\"") != std::string::npos);
 }
 
 TEST_CASE("camera messages make frames follow", "[server]") {

@@ -122,6 +122,8 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
         if (newest_client_ == c) newest_client_ = 0;
     };
     hooks.status_json = [this] { return status_json(); };
+    hooks.metrics_text = [this] { return metrics_text(); };
+    hooks.health = [] { return std::string(); };   // a lost GPU or failing encoder ends the process (exit 3)
     net_ = std::make_unique<StreamServer>(options_.network, hooks);
     next_frame_ = std::chrono::steady_clock::now();
 }
@@ -225,6 +227,7 @@ void RenderServer::handle(int client, const proto::LightEdit& edit) {
         if (remove->index >= n) return reply_error(client, proto::kBadLight, cat("light ", remove->index, " does not exist (", n, " lights)"));
         current_lights_.erase(current_lights_.begin() + remove->index);
     }
+    ++light_edits_;
     lights_edited();
 }
 
@@ -283,6 +286,7 @@ void RenderServer::frame() {
     if (refiner_ && relit) refiner_->reset(lights_);
     last_ = baker_->run_frame(plan, cameras, shared_specular);
     ++frames_computed_;
+    marked_texels_total_ += last_.marked;
     if (last_.strategy != Strategy::Idle)
         log_debug("server frame: ", to_string(last_.strategy), ", ", last_.marked, " texels marked");
     bool refined = false, published_background = false;
@@ -549,6 +553,7 @@ void RenderServer::step(int timeout_ms) {
     check_gpu();
     recent_frame_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
     if (recent_frame_ms_.size() > 64) recent_frame_ms_.pop_front();
+    frame_ms_histogram_.observe(recent_frame_ms_.back());
 }
 
 FloatImage RenderServer::client_lightmap(int client) const {
@@ -606,6 +611,43 @@ std::string RenderServer::status_json() const {
                           {"refine", refine_status()},
                           {"uptime_s", seconds}}
         .dump();
+}
+
+std::string RenderServer::metrics_text() const {
+    PrometheusText m;
+    m.gauge("lightcast_info", "the served scene and settings (value 1)", 1,
+            {{"scene", scene_.source},
+             {"lightmap", std::to_string(options_.bake.lightmap)},
+             {"specular", to_string(options_.bake.specular)},
+             {"per_client_specular", options_.per_client_specular ? "true" : "false"},
+             {"codec", codec_string_}});
+    m.gauge("lightcast_uptime_seconds", "seconds since the server started", now());
+    m.gauge("lightcast_clients", "connected WebSocket clients", double(clients()));
+    m.counter("lightcast_frames_computed_total", "server frames run (the scheduler's steps)", double(frames_computed_));
+    m.counter("lightcast_frames_encoded_total", "lightmap video frames encoded", double(frames_encoded_));
+    m.counter("lightcast_frames_sent_total", "lightmap frames written to client sockets", net_ ? double(net_->frames_sent()) : 0);
+    m.counter("lightcast_frames_dropped_total", "frames dropped for clients that fell behind",
+              net_ ? double(net_->frames_dropped()) : 0);
+    m.counter("lightcast_bytes_sent_total", "lightmap frame bytes written to client sockets", double(bytes_sent()));
+    m.counter("lightcast_refused_handshakes_total", "WebSocket handshakes refused (origin, client limit)",
+              net_ ? double(net_->refused_handshakes()) : 0);
+    m.counter("lightcast_light_edits_total", "light edits applied", double(light_edits_));
+    m.gauge("lightcast_marked_texels", "texels the last frame recomputed", double(last_.marked));
+    m.counter("lightcast_marked_texels_total", "texels recomputed, summed over frames", double(marked_texels_total_));
+    m.histogram("lightcast_frame_duration_milliseconds", "wall time of a server frame (GI, encode, send)",
+                frame_ms_histogram_);
+    std::vector<std::pair<Labels, double>> stages;
+    for (const auto& [name, st] : last_.stages) stages.push_back({{{"stage", name}}, st.cpu_ms});
+    m.gauges("lightcast_stage_milliseconds", "the last frame's time per stage", stages);
+    m.gauge("lightcast_refine_enabled", "progressive refinement is on (1) or off (0)", refiner_ ? 1 : 0);
+    if (refiner_) {
+        const double texels = double(std::max<std::size_t>(refiner_->tracer().texel_count(), 1));
+        m.gauge("lightcast_refine_converged", "every texel's path-traced estimate is closed (1)", refiner_->converged() ? 1 : 0);
+        m.gauge("lightcast_refine_open_texels", "texels still refining", double(last_refine_.open));
+        m.gauge("lightcast_refine_paths_per_texel", "paths traced per texel since the last reset",
+                double(refiner_->paths_since_reset()) / texels);
+    }
+    return m.str();
 }
 
 }  // namespace lc

@@ -24,6 +24,7 @@
 #include "gi/lightmap_refiner.h"
 #include "gi/update_scheduler.h"
 #include "streaming/lightmap_codec.h"
+#include "streaming/prometheus_text.h"
 #include "streaming/protocol.h"
 #include "streaming/rate_limiter.h"
 #include "streaming/stream_server.h"
@@ -108,6 +109,7 @@ public:
     double bitrate_kbps() const;    // average over the server's lifetime
     const FrameStats& last_frame() const { return last_; }
     std::string status_json() const;
+    std::string metrics_text() const;   // GET /metrics: Prometheus text (docs/deploy.md)
     nlohmann::json refine_status() const;   // the /status "refine" object
     FloatImage lightmap() const { return baker_->read_texture(published_lightmap()); }   // the shared lightmap
     // Directional specular's gradient texture (what the stream's lower half carries); empty in View mode.
@@ -186,6 +188,8 @@ private:
     std::uint64_t frames_encoded_ = 0, frames_computed_ = 0;
     FrameStats last_;
     std::deque<double> recent_frame_ms_;   // wall time of the last frames, for /status
+    Histogram frame_ms_histogram_{{1, 2, 5, 10, 20, 33, 50, 100, 200, 500, 1000, 2000, 5000}};
+    std::uint64_t marked_texels_total_ = 0, light_edits_ = 0;
     int encoder_failures_ = 0;             // shared encoder, in a row
     std::set<GLenum> reported_gl_errors_;
     struct WatchedFile {

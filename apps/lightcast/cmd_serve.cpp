@@ -22,11 +22,12 @@ int run_serve(int argc, char** argv) {
     ArgParser args("lightcast serve [options]",
                    "Runs the headless render server: loads and atlases the scene, computes the first\n"
                    "lightmap, then serves until SIGINT/SIGTERM on one port: HTTP for the web page (web/),\n"
-                   "the atlased scene (/scene/scene.gltf) and /status (JSON), and the lightcast.v1\n"
-                   "WebSocket (/ws) with H.264 lightmap frames. Clients' cameras drive VRLM; light edits\n"
-                   "need --token. The protocol is in docs/protocol.md. Exit status: 0 after SIGINT/SIGTERM\n"
-                   "(every client gets a 1001 close frame), 1 on a start-up error, 3 when serving cannot go on\n"
-                   "(a lost GPU context, a failing encoder: clients get 1011; restart it). Limits and faults:\n"
+                   "the atlased scene (/scene/scene.gltf), /status (JSON), /metrics (Prometheus text) and\n"
+                   "/healthz, the three.js example (/examples/three/), and the lightcast.v1 WebSocket (/ws)\n"
+                   "with H.264 lightmap frames. Clients' cameras drive VRLM; light edits need --token. The\n"
+                   "protocol is in docs/protocol.md, deployment behind nginx in docs/deploy.md. Exit status:\n"
+                   "0 after SIGINT/SIGTERM (every client gets a 1001 close frame), 1 on a start-up error,\n"
+                   "3 when serving cannot go on (a lost GPU context, a failing encoder: clients get 1011; restart it). Limits and faults:\n"
                    "docs/server.md, docs/reliability.md.");
     add_scene_options(args);
     add_gl_option(args);
@@ -120,7 +121,7 @@ int run_serve(int argc, char** argv) {
     log_info("computing the first lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ", ", o.bake.voxels, "^3 voxels)...");
     RenderServer server(scene, o);
 
-    std::printf("lightcast serving %s on %s://%s:%d/ (WebSocket /ws, status /status); Ctrl-C stops\n",
+    std::printf("lightcast serving %s on %s://%s:%d/ (WebSocket /ws, status /status, metrics /metrics); Ctrl-C stops\n",
                 scene.source.c_str(), o.network.tls_cert.empty() ? "http" : "https", o.network.bind.c_str(),
                 server.port());
     std::fflush(stdout);
