@@ -16,6 +16,7 @@ add_executable(lc_tests
   test_session.cpp
   test_codec.cpp
   test_protocol.cpp
+  test_prometheus.cpp
   test_server.cpp
   test_directional.cpp
   test_stream_server.cpp
@@ -155,6 +156,12 @@ if(TARGET lightcast-studio)
                        PASS_REGULAR_EXPRESSION "clear error, earlier export intact")
   cli_test(studio.export ok "exported .*lightmap.exr, lightmap.png, scene.gltf \\(64x64, [0-9]+ valid texels, 0 NaN texels"
            ${STUDIO} --lightmap 64 --voxels 32 --export ${CLI_OUT}/studio-export)
+  set_tests_properties(cli.studio.export PROPERTIES FIXTURES_SETUP studio_export)
+  # The export in three.js (applyStaticLightmap) against the native client with the same EXR.
+  cli_test(compare.three-static-export ok "native vs three.js: SSIM 0.9[5-9]"
+           ${LC} compare --client three --static ${CLI_OUT}/studio-export --voxels 32 --size 320x240
+           --out ${CLI_OUT}/compare-three-static)
+  set_tests_properties(cli.compare.three-static-export PROPERTIES FIXTURES_REQUIRED studio_export)
   if(XVFB_RUN)
     cli_test(studio.xvfb ok "panels drawn: Scene, Session, Lightmap, Markmap, TSG, Voxels, Timing, View.*check passed"
              ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${STUDIO} --lightmap 64 --voxels 32 --size 1280x720
@@ -179,6 +186,19 @@ set_tests_properties(browser.tls PROPERTIES TIMEOUT 300 ENVIRONMENT "EGL_PLATFOR
 cli_test(compare.cornell ok "native vs web: SSIM 0.9[7-9]"
          ${LC} compare --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare)
 cli_test(compare.help ok "--out.*--size" ${LC} compare --help)
+# The three.js integration (web/three/) and its example (/examples/three/): stream behaviour in
+# Chromium, and its pictures against the native client: streamed (view and directional
+# specular) and a studio export loaded as a static lightmap (docs/three.md).
+add_test(NAME browser.three COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/three_test.mjs ${LC})
+set_tests_properties(browser.three PROPERTIES PASS_REGULAR_EXPRESSION "all three.js checks passed"
+                     ENVIRONMENT "EGL_PLATFORM=surfaceless")
+cli_test(compare.three-cornell ok "native vs three.js: SSIM 0.9[5-9]"
+         ${LC} compare --client three --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare-three)
+cli_test(compare.three-glossy-directional ok "native vs three.js: SSIM 0.9[5-9]"
+         ${LC} compare --client three --scene builtin:cornell-glossy --specular directional --lightmap 128 --voxels 64
+         --size 320x240 --out ${CLI_OUT}/compare-three-directional)
+cli_test(compare.error.static-needs-three fail "--static needs --client three"
+         ${LC} compare --static ${CLI_OUT} --out ${CLI_OUT}/compare-bad)
 # Directional specular: two pages at two cameras open at once, served by one stream, each
 # evaluating the specular part for its own eye (the glossy box), each against the native client.
 cli_test(compare.directional-two-pages ok

@@ -31,8 +31,8 @@ int run_while_serving(RenderServer& server, const std::vector<std::string>& argv
     }
 }
 
-std::string page_url(const RenderServer& server, const std::string& query) {
-    return cat("http://127.0.0.1:", server.port(), "/", query.empty() ? "" : "?", query);
+std::string page_url(const RenderServer& server, const std::string& query, const std::string& path) {
+    return cat("http://127.0.0.1:", server.port(), "/", path, query.empty() ? "" : "?", query);
 }
 
 }  // namespace lc

@@ -20,6 +20,7 @@ int run_while_serving(RenderServer& server, const std::vector<std::string>& argv
                       const std::function<void()>& after_frame = {});
 
 // The page URL on this server with the given query (without '?').
-std::string page_url(const RenderServer& server, const std::string& query);
+// `path` under the server's root, e.g. "examples/three/" (empty: the lightcast page).
+std::string page_url(const RenderServer& server, const std::string& query, const std::string& path = "");
 
 }  // namespace lc

@@ -11,6 +11,7 @@
 #include "apps/common/scene_setup.h"
 #include "apps/lightcast/commands.h"
 #include "engine/direct_renderer.h"
+#include "engine/image_io.h"
 #include "engine/log.h"
 #include "gi/gi_sources.h"
 
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 namespace lc {
 namespace {
@@ -49,8 +51,9 @@ std::string csv3(const glm::vec3& v) { return cat(v.x, ",", v.y, ",", v.z); }
 int run_compare(int argc, char** argv) {
     ArgParser args("lightcast compare [options] --out DIR",
                    "Renders the native reference client (direct light + the lightmap computed in process)\n"
-                   "and captures the web page (headless chromium, the same camera and size, the lightmap\n"
-                   "through the H.264 stream), then writes DIR/native.png, DIR/web.png, DIR/diff.png\n"
+                   "and captures a web client (headless chromium, the same camera and size, the lightmap\n"
+                   "through the H.264 stream): the lightcast page, or with --client three the three.js\n"
+                   "example (/examples/three/, docs/three.md), then writes DIR/native.png, DIR/web.png, DIR/diff.png\n"
                    "(|native - web| x 4) and DIR/compare.json with the SSIM of the two pictures' luminance\n"
                    "(per page with --second-look-at).\n"
                    "Needs Node.js, chromium and tests/web/node_modules (./scripts/deps installs them).");
@@ -66,6 +69,10 @@ int run_compare(int argc, char** argv) {
                 "a second page at this camera, open at the same time as the first (needs --specular\n"
                 "directional: one stream for both, each page's specular for its own eye); writes web1.png,\n"
                 "native1.png, diff1.png")
+        .option("--client", "page|three", "the web client: lightcast's page or the three.js example", "page")
+        .option("--static", "DIR", "with --client three: no stream; the example loads a studio export (DIR/scene.gltf\n"
+                "and DIR/lightmap.exr, from lightcast-studio --export) and the native client renders with\n"
+                "DIR/lightmap.exr (same --scene; the lightmap size is the EXR's)")
         .option("--node", "PATH", "the Node.js binary", "node")
         .option("--capture", "capture.mjs", "the page capture script", LIGHTCAST_SOURCE_DIR "/tests/web/capture.mjs")
         .option("--out", "DIR", "output folder");
@@ -81,10 +88,29 @@ int run_compare(int argc, char** argv) {
     if (aov != "combined" && aov != "direct" && aov != "indirect")
         throw UsageError("--aov " + aov + ": expected combined, direct or indirect");
 
+    const std::string client = args.require("--client");
+    if (client != "page" && client != "three") throw UsageError("--client " + client + ": expected page or three");
+    if (client == "three" && aov == "indirect")
+        throw UsageError("--client three renders --aov combined or direct");
+    const std::string client_label = client == "three" ? "three.js" : "web";
+
+    // A static export: its lightmap replaces the stream's, at its own size.
+    const std::optional<std::filesystem::path> static_dir =
+        args.get("--static") ? std::optional<std::filesystem::path>(*args.get("--static")) : std::nullopt;
+    std::optional<FloatImage> static_lightmap;
+    if (static_dir) {
+        if (client != "three") throw UsageError("--static needs --client three");
+        for (const char* file : {"scene.gltf", "lightmap.exr"})
+            if (!std::filesystem::exists(*static_dir / file))
+                throw UsageError(cat("--static ", static_dir->string(), ": no ", file, " (make it with lightcast-studio --export)"));
+        static_lightmap = read_exr((*static_dir / "lightmap.exr").string());
+    }
+
     Scene scene = load_scene_from_args(args);
     const Camera camera = camera_from_args(args, scene);
     RenderServerOptions o;
     o.bake = bake_options_from_args(args);
+    if (static_lightmap && !args.has("--lightmap")) o.bake.lightmap = static_lightmap->width;
     if (o.bake.lightmap % 2) throw UsageError("--lightmap must be even for the video frame");
     o.codec.crf = parse_float("--crf", args.require("--crf"));
     o.network.port = 0;
@@ -95,6 +121,10 @@ int run_compare(int argc, char** argv) {
     auto context = create_context_from_args(args, width, height);
     log_info("computing the lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ")...");
     RenderServer server(scene, o);
+    if (static_dir) {
+        // Served next to the scene: /scene/static/ (the server's scene folder).
+        std::filesystem::copy(*static_dir, scene_dir.path / "static", std::filesystem::copy_options::recursive);
+    }
 
     // A second page at another camera, open at the same time: with
     // --specular directional both are served by one stream and each
@@ -109,7 +139,9 @@ int run_compare(int argc, char** argv) {
         const Camera& c = cameras[i];
         const std::string url = page_url(server, cat("size=", width, "x", height, "&hud=0&exposure=", exposure,
                                     "&eye=", csv3(c.position), "&target=", csv3(c.position + c.forward),
-                                    "&fov=", glm::degrees(c.yfov), "&output=", aov));
+                                    "&fov=", glm::degrees(c.yfov), "&output=", aov,
+                                              static_dir ? "&static=/scene/static/" : ""),
+                                          client == "three" ? "examples/three/" : "");
         log_info("capturing the page: ", url);
         capture.push_back(url);
         capture.push_back((out / (i == 0 ? "web.png" : cat("web", i, ".png"))).string());
@@ -126,6 +158,7 @@ int run_compare(int argc, char** argv) {
         direction = server.direction();
     });
     if (status != 0) throw std::runtime_error(cat("the page capture failed (exit ", status, "); see the messages above"));
+    if (static_lightmap) lightmap = *static_lightmap, direction = FloatImage();
     if (lightmap.rgba.empty()) throw std::runtime_error("the page never received a lightmap frame");
 
     GpuScene gpu(scene);
@@ -159,8 +192,8 @@ int run_compare(int argc, char** argv) {
                          {"ssim", ssim}, {"mean_abs_diff_8bit", mean_abs},
                          {"native", "native" + suffix + ".png"}, {"web", "web" + suffix + ".png"},
                          {"diff", "diff" + suffix + ".png (x4)"}});
-        std::printf("native vs web%s: SSIM %.4f, mean |difference| %.2f/255 (%s, %dx%d, lightmap %d, crf %.0f, specular %s)\n",
-                    suffix.empty() ? "" : cat(" (page ", i + 1, ")").c_str(), ssim, mean_abs, aov.c_str(), width, height,
+        std::printf("native vs %s%s: SSIM %.4f, mean |difference| %.2f/255 (%s, %dx%d, lightmap %d, crf %.0f, specular %s)\n",
+                    client_label.c_str(), suffix.empty() ? "" : cat(" (page ", i + 1, ")").c_str(), ssim, mean_abs, aov.c_str(), width, height,
                     o.bake.lightmap, o.codec.crf, to_string(o.bake.specular));
     }
     nlohmann::json report = {{"scene", scene.source}, {"size", {width, height}}, {"lightmap", o.bake.lightmap},
@@ -169,6 +202,7 @@ int run_compare(int argc, char** argv) {
                              {"streams_encoded", shared ? 1 : static_cast<int>(cameras.size())},
                              {"frames_encoded", server.frames_encoded()},
                              {"tone_curve", nlohmann::json::parse(server.options().curve.json())}, {"aov", aov},
+                             {"client", client}, {"static", static_dir ? static_dir->string() : ""},
                              {"ssim", views[0]["ssim"]}, {"mean_abs_diff_8bit", views[0]["mean_abs_diff_8bit"]},
                              {"camera", views[0]["camera"]}, {"native", "native.png"}, {"web", "web.png"},
                              {"diff", "diff.png (x4)"}, {"ssim_min", min_ssim}, {"views", views}};

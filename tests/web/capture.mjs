@@ -38,7 +38,9 @@ try {
   // Quiet: the server says it is idle and has sent no frame the page has not
   // decoded, and no new frame came for quietMs (on every page).
   const start = Date.now();
-  for (; !noQuiet;) {
+  // A static lightmap (the three.js example's ?static=) has no stream to wait for.
+  const isStatic = (await Promise.all(pages.map((page) => page.evaluate(() => window.lightcast.status().static === true)))).every(Boolean);
+  for (; !noQuiet && !isStatic;) {
     const all = await Promise.all(pages.map((page) => page.evaluate(() => window.lightcast.status())));
     const quiet = all.every((s) => s.server && s.server.extra?.strategy === 'idle' && s.server.frames_sent === s.decoded &&
                                    s.lastFrameAgeMs !== null && s.lastFrameAgeMs >= quietMs);

@@ -8,10 +8,10 @@
 // tools (status, sample, setCamera, benchmark, editLight, capture).
 import { loadGltf } from './gltf.js';
 import { Renderer } from './renderer.js';
-import { LightmapStream } from './stream.js';
+import { LightmapStream } from '../three/stream.js';
 import { CameraControls } from './controls.js';
 import { Hud } from './hud.js';
-import { cameraMessage, lightChangeMessage, statsMessage } from './protocol.js';
+import { cameraMessage, lightChangeMessage, statsMessage } from '../three/protocol.js';
 import { quatFromBasis, vec3 } from './math.js';
 
 const params = new URLSearchParams(location.search);
@@ -36,6 +36,9 @@ function fitClipPlanes(camera, bounds) {
   camera.znear = near;
   camera.zfar = far;
 }
+
+// A server path ("/scene/scene.gltf") under the server's root, the page's folder.
+const serverUrl = (path) => new URL(path.replace(/^\/+/, ''), new URL('./', location.href));
 
 function lookAtCamera(eye, target, yfov) {
   const forward = vec3.normalize(vec3.sub(target, eye));
@@ -71,13 +74,16 @@ async function main() {
   renderer.output = { combined: 0, direct: 1, indirect: 2 }[params.get('output') || 'combined'] ?? 0;
 
   let scene = null, sceneUrl = null, camera = null, controls = null, loading = null, server = null, lightmapSize = 0;
-  const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
-  const stream = new LightmapStream(wsUrl, {
+  // Paths relative to this page, so the server works behind a prefix
+  // (nginx's /s/<name>/, docs/deploy.md): its root is the page's folder.
+  const wsUrl = serverUrl('ws');
+  wsUrl.protocol = location.protocol === 'https:' ? 'wss:' : 'ws:';
+  const stream = new LightmapStream(wsUrl.href, {
     onHello: (hello) => {
       lightmapSize = hello.lightmap_size;
       if (hello.scene_url === sceneUrl) { sendCamera(true); return; }
       sceneUrl = hello.scene_url;
-      loading = loadGltf(hello.scene_url).then((s) => {
+      loading = loadGltf(serverUrl(hello.scene_url).href).then((s) => {
         scene = s;
         renderer.setScene(s);
         camera = camera || initialCamera(s);

@@ -1,32 +1,12 @@
-// Loads GLSL from the server's /shaders/ (the repository's shaders/ folder)
-// and expands #include "path" (relative to that folder) as the native loader
-// does, so the page compiles the same shaders/common/ sources.
-const cache = new Map();
+// The page's GLSL programs: sources from the server's shaders/ folder (next
+// to this page, so it works behind a path prefix), includes expanded by
+// web/three/glsl.js as the native loader does.
+import { GlslLibrary } from '../three/glsl.js';
 
-async function fetchSource(path) {
-  if (!cache.has(path)) {
-    cache.set(path, fetch(`/shaders/${path}`).then(async (r) => {
-      if (!r.ok) throw new Error(`shader ${path}: HTTP ${r.status}`);
-      return r.text();
-    }));
-  }
-  return cache.get(path);
-}
-
-async function expand(path, stack) {
-  if (stack.includes(path)) throw new Error(`shader ${path}: recursive #include (${stack.join(' -> ')})`);
-  const text = await fetchSource(path);
-  const lines = text.split('\n');
-  const out = [];
-  for (const line of lines) {
-    const m = line.match(/^\s*#include\s+"([^"]+)"/);
-    out.push(m ? await expand(m[1], [...stack, path]) : line);
-  }
-  return out.join('\n');
-}
+const library = new GlslLibrary(new URL('shaders/', location.href));
 
 export async function loadShader(path, defines = []) {
-  const body = await expand(path, []);
+  const body = await library.expand(path);
   return ['#version 300 es', ...defines.map((d) => `#define ${d}`), body].join('\n');
 }
 

@@ -5,8 +5,10 @@
 import { SUBPROTOCOL, parseFrame } from './protocol.js';
 
 export class LightmapStream {
-  // handlers: onHello(hello), onFrame(videoFrame, header), onLights(list),
-  // onStats(stats), onError(message), onState(text)
+  // handlers: onHello(hello), onFrame(videoFrame, header, hello), onLights(list),
+  // onStats(stats), onError(message), onState(text). onFrame returns true to
+  // keep the VideoFrame (it then closes it itself, e.g. after an upload that
+  // happens at the next render); otherwise it is closed on return.
   constructor(url, handlers) {
     this.url = url;
     this.h = handlers;
@@ -18,6 +20,7 @@ export class LightmapStream {
     this.reconnects = 0;
     this.bytes = [];          // [time ms, bytes] over the last seconds, for the bitrate
     this.lastFrameAt = 0;     // performance.now() of the last decoded frame
+    this.closed = false;
     this.connect();
   }
 
@@ -41,14 +44,24 @@ export class LightmapStream {
     ws.onopen = () => this.setState('connected, waiting for hello');
     ws.onmessage = (e) => (typeof e.data === 'string' ? this.onText(e.data) : this.onBinary(e.data));
     ws.onclose = (e) => {
-      if (this.ws !== ws) return;
+      if (this.ws !== ws || this.closed) return;
       this.closeDecoder();
       this.scheduleReconnect(`closed (${e.code}${e.reason ? ': ' + e.reason : ''})`);
     };
     ws.onerror = () => {};   // onclose follows and says what happened
   }
 
+  // Stops for good: no reconnect (the last lightmap stays where it was drawn).
+  close() {
+    this.closed = true;
+    clearTimeout(this.timer);
+    this.closeDecoder();
+    if (this.ws) this.ws.close(1000, 'client closed');
+    this.setState('closed');
+  }
+
   scheduleReconnect(why) {
+    if (this.closed) return;
     const wait = this.backoff;
     this.backoff = Math.min(this.backoff * 2, 10000);
     this.reconnects++;
@@ -105,10 +118,11 @@ export class LightmapStream {
         this.lastFrameAt = performance.now();
         const header = this.pending.shift();
         if (this.state.startsWith('connected (resyncing')) this.setState('connected');
+        let kept = false;
         try {
-          this.h.onFrame?.(frame, header, this.hello);
+          kept = this.h.onFrame?.(frame, header, this.hello) === true;
         } finally {
-          frame.close();
+          if (!kept) frame.close();
         }
       },
       error: (e) => {
