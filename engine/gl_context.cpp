@@ -6,6 +6,7 @@
 #include <GL/osmesa.h>
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 #include <vector>
@@ -94,6 +95,26 @@ private:
             EGLint major = 0, minor = 0;
             return d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor);
         };
+        // LIGHTCAST_EGL_DEVICE=N: the N-th EGL device and nothing else (one
+        // GPU per server process on a multi-GPU machine, docs/deploy.md).
+        if (const char* want = std::getenv("LIGHTCAST_EGL_DEVICE"); want && *want) {
+            char* end = nullptr;
+            const long index = std::strtol(want, &end, 10);
+            if (*end != 0 || index < 0 || index > 15)
+                throw std::runtime_error(cat("LIGHTCAST_EGL_DEVICE=", want, ": expected a device number 0-15"));
+            if (!has("EGL_EXT_platform_device") || !has("EGL_EXT_device_enumeration"))
+                throw std::runtime_error("LIGHTCAST_EGL_DEVICE is set but this EGL cannot enumerate devices "
+                                         "(no EGL_EXT_device_enumeration / EGL_EXT_platform_device)");
+            EGLDeviceEXT devices[16];
+            EGLint n = 0;
+            if (!eglQueryDevicesEXT(16, devices, &n) || index >= n)
+                throw std::runtime_error(cat("LIGHTCAST_EGL_DEVICE=", index, ": this machine has ", n, " EGL device(s) (0-",
+                                             std::max(n - 1, 0), ")"));
+            EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[index], nullptr);
+            if (!try_init(d)) throw std::runtime_error(cat("LIGHTCAST_EGL_DEVICE=", index, ": eglInitialize failed on that device"));
+            log_info("EGL: device ", index, " of ", n, " (LIGHTCAST_EGL_DEVICE)");
+            return d;
+        }
         if (has("EGL_MESA_platform_surfaceless")) {
             EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
             if (try_init(d)) return d;

@@ -69,6 +69,7 @@ StreamServer::StreamServer(StreamServerOptions options, StreamServerHooks hooks)
     m.web_mount.def = "index.html";
     m.web_mount.origin_protocol = LWSMPRO_FILE;
     m.web_mount.extra_mimetypes = &m.mimetypes[0];
+    m.web_mount.protocol = "http";   // files get their headers from our callback too (CORS)
     m.scene_mount = m.web_mount;
     m.scene_mount.mountpoint = "/scene";
     m.scene_mount.mountpoint_len = 6;
@@ -350,8 +351,33 @@ bool StreamServer::origin_allowed(lws* wsi) const {
     return false;
 }
 
+std::string StreamServer::cors_origin(lws* wsi) const {
+    // A page of another origin (a three.js app on its own server) fetches the
+    // scene and the shared GLSL from here: echo its Origin when it may also
+    // open the WebSocket (any origin without --allow-origin).
+    char origin[256] = {};
+    if (lws_hdr_copy(wsi, origin, sizeof(origin), WSI_TOKEN_ORIGIN) <= 0) return {};
+    if (!options_.allowed_origins.empty() &&
+        std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) == options_.allowed_origins.end())
+        return {};
+    return origin;
+}
+
 int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t) {
     auto* session = static_cast<SessionData*>(user);
+    if (reason == LWS_CALLBACK_ADD_HEADERS) {   // files from the mounts
+        const std::string origin = cors_origin(wsi);
+        if (origin.empty()) return 0;
+        auto* args = static_cast<lws_process_html_args*>(in);
+        auto** p = reinterpret_cast<unsigned char**>(&args->p);
+        unsigned char* end = reinterpret_cast<unsigned char*>(args->p) + args->max_len;
+        if (lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("access-control-allow-origin:"),
+                                        reinterpret_cast<const unsigned char*>(origin.data()), int(origin.size()), p, end) ||
+            lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("vary:"),
+                                        reinterpret_cast<const unsigned char*>("Origin"), 6, p, end))
+            return 1;
+        return 0;
+    }
     if (reason == LWS_CALLBACK_HTTP) {
         // Requests no file mount answered land here: the endpoints, or a 404.
         // lws's file mounts already refuse paths that climb out of their folder.
@@ -378,9 +404,14 @@ int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std:
         session->status_pending = true;
         unsigned char buffer[LWS_PRE + 1024];
         unsigned char *p = buffer + LWS_PRE, *end = buffer + sizeof(buffer);
+        const std::string origin = cors_origin(wsi);
         if (lws_add_http_common_headers(wsi, static_cast<unsigned>(status), type, body.size(), &p, end) ||
             lws_add_http_header_by_token(wsi, WSI_TOKEN_HTTP_CACHE_CONTROL,
                                          reinterpret_cast<const unsigned char*>("no-store"), 8, &p, end) ||
+            (!origin.empty() &&
+             lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("access-control-allow-origin:"),
+                                         reinterpret_cast<const unsigned char*>(origin.data()), int(origin.size()), &p,
+                                         end)) ||
             lws_finalize_write_http_header(wsi, buffer + LWS_PRE, &p, end))
             return 1;
         std::vector<unsigned char> out(LWS_PRE + body.size());

@@ -112,6 +112,7 @@ private:
         std::string peer;                 // address, for log lines
     };
     bool origin_allowed(lws* wsi) const;
+    std::string cors_origin(lws* wsi) const;   // the Origin to allow in CORS headers, or empty
     void enqueue(Client& c, const void* data, std::size_t size, bool binary, bool frame);
     int write_next(Client& c);
     bool queue_frame(Client& c, const std::vector<std::uint8_t>& frame, bool key);

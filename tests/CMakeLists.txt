@@ -44,6 +44,12 @@ foreach(cmd render atlas bake)
   cli_test(${cmd}.help ok "--scene.*--out" ${LC} ${cmd} --help)
 endforeach()
 cli_test(render.cornell ok "wrote .*cornell.png" ${LC} render --size 96x72 --out ${CLI_OUT}/cornell.png)
+# One GPU per process (docs/deploy.md): LIGHTCAST_EGL_DEVICE picks the EGL device, or says why not.
+cli_test(render.egl-device ok "EGL: device 0 of [0-9]+ \\(LIGHTCAST_EGL_DEVICE\\)" ${LC} render --size 32x24 --out ${CLI_OUT}/egl-device.png)
+set_tests_properties(cli.render.egl-device PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIGHTCAST_EGL_DEVICE=0")
+cli_test(error.egl-device fail "LIGHTCAST_EGL_DEVICE=15: this machine has [0-9]+ EGL device" ${LC} render --size 32x24
+         --out ${CLI_OUT}/egl-device-bad.png)
+set_tests_properties(cli.error.egl-device PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIGHTCAST_EGL_DEVICE=15")
 cli_test(render.exr ok "wrote .*cornell.exr"
          ${LC} render --size 32x24 --look-at 0,1,3,0,1,0 --fov 60 --out ${CLI_OUT}/cornell.exr)
 cli_test(render.osmesa ok "wrote .*osmesa.png" ${LC} render --gl osmesa --size 32x24 --out ${CLI_OUT}/osmesa.png)
@@ -191,6 +197,13 @@ cli_test(compare.help ok "--out.*--size" ${LC} compare --help)
 # specular) and a studio export loaded as a static lightmap (docs/three.md).
 add_test(NAME browser.three COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/three_test.mjs ${LC})
 set_tests_properties(browser.three PROPERTIES PASS_REGULAR_EXPRESSION "all three.js checks passed"
+                     ENVIRONMENT "EGL_PLATFORM=surfaceless")
+add_test(NAME browser.docs-three COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/three_app_test.mjs ${LC})
+set_tests_properties(browser.docs-three PROPERTIES PASS_REGULAR_EXPRESSION "the docs/three.md walkthrough works"
+                     ENVIRONMENT "EGL_PLATFORM=surfaceless")
+# Two scenes behind one nginx (scripts/serve-many, docs/deploy.md); skipped without nginx.
+add_test(NAME browser.nginx COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/nginx_test.mjs ${LC})
+set_tests_properties(browser.nginx PROPERTIES PASS_REGULAR_EXPRESSION "all nginx checks passed" SKIP_RETURN_CODE 77
                      ENVIRONMENT "EGL_PLATFORM=surfaceless")
 cli_test(compare.three-cornell ok "native vs three.js: SSIM 0.9[5-9]"
          ${LC} compare --client three --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare-three)
