@@ -29,6 +29,7 @@ add_executable(lightcast
   lightcast/cmd_bench_web.cpp
   lightcast/cmd_bench_soak.cpp
   lightcast/cmd_bench_refine.cpp
+  lightcast/cmd_bench_pixel.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
 target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web"

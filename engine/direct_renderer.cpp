@@ -6,33 +6,59 @@
 namespace lc {
 
 DirectRenderer::DirectRenderer(const GpuScene& scene, const DirectRendererOptions& options)
-    : scene_(scene), lights_(options.shadow_resolution) {
+    : scene_(scene), lights_(options.shadow_resolution), depth_prepass_(options.depth_prepass) {
     set_lights(scene.scene().lights);
 }
 
 void DirectRenderer::set_lights(const std::vector<Light>& lights) { lights_.update(scene_, lights); }
 
+bool DirectRenderer::uses_depth_prepass() const {
+    if (depth_prepass_ == DepthPrepass::Auto) return gi_ && gi_->traces_per_pixel();
+    return depth_prepass_ == DepthPrepass::On;
+}
+
 void DirectRenderer::draw(const Camera& camera, float aspect) {
     const int mode = gi_ ? gi_->mode() : 0;
-    if (mode != program_mode_) {
-        program_ = Program({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "forward.frag"}},
-                           {LightSet::max_lights_define(), "LC_GI_MODE " + std::to_string(mode)});
+    const bool prepass = uses_depth_prepass();
+    if (mode != program_mode_ || prepass != program_early_z_) {
+        std::vector<std::string> defines = {LightSet::max_lights_define(), "LC_GI_MODE " + std::to_string(mode)};
+        if (prepass) defines.push_back("LC_EARLY_DEPTH_TEST 1");
+        program_ = Program({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "forward.frag"}}, defines);
         program_mode_ = mode;
+        program_early_z_ = prepass;
     }
+    const glm::mat4 view_proj = projection_matrix(camera, aspect) * view_matrix(camera);
+    const Scene& s = scene_.scene();
     ScopedGlState saved;
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
+    if (prepass) {
+        // Depth of the nearest surface (cut-outs are holes, as in shading);
+        // shading then runs for that surface only (LEQUAL, no depth writes).
+        if (!depth_program_.id())
+            depth_program_ = Program({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "depth_only.frag"}});
+        depth_program_.use();
+        depth_program_.set("u_view_proj", view_proj);
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        scene_.bind();
+        for (const GpuDraw& d : scene_.draws()) {
+            scene_.bind_material(depth_program_, s.materials[d.material]);
+            scene_.draw(d);
+        }
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glDepthFunc(GL_LEQUAL);
+        glDepthMask(GL_FALSE);
+    }
     program_.use();
-    program_.set("u_view_proj", projection_matrix(camera, aspect) * view_matrix(camera));
+    program_.set("u_view_proj", view_proj);
     program_.set("u_camera_position", camera.position);
     program_.set("u_output", static_cast<int>(output_));
     lights_.bind();
     if (gi_) gi_->bind(program_);
     scene_.bind();
-    const Scene& s = scene_.scene();
     for (const GpuDraw& d : scene_.draws()) {
         scene_.bind_material(program_, s.materials[d.material]);
         scene_.draw(d);

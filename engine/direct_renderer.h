@@ -11,8 +11,14 @@
 
 namespace lc {
 
+// A depth-only pass first, then shading with early depth tests, so each
+// pixel is shaded once: worth it where a fragment is expensive (cones traced
+// per pixel), a loss where it is cheap (a lightmap fetch).
+enum class DepthPrepass { Auto, On, Off };   // Auto: on for GiSource::traces_per_pixel()
+
 struct DirectRendererOptions {
     int shadow_resolution = 1024;
+    DepthPrepass depth_prepass = DepthPrepass::Auto;
 };
 
 // What a render writes (the --aov flag).
@@ -26,6 +32,7 @@ public:
     virtual ~GiSource() = default;
     virtual int mode() const = 0;                     // LC_GI_* in shaders/forward.frag
     virtual void bind(const Program& program) const = 0;
+    virtual bool traces_per_pixel() const { return false; }   // fragments trace cones: pre-pass pays
 };
 
 class DirectRenderer {
@@ -38,6 +45,8 @@ public:
 
     void set_gi(const GiSource* gi) { gi_ = gi; }   // nullptr: direct light only
     void set_output(RenderOutput output) { output_ = output; }
+    void set_depth_prepass(DepthPrepass p) { depth_prepass_ = p; }
+    bool uses_depth_prepass() const;
 
     // Draws into the bound draw framebuffer (viewport set by the caller).
     void draw(const Camera& camera, float aspect);
@@ -50,8 +59,11 @@ private:
     LightSet lights_;
     const GiSource* gi_ = nullptr;
     RenderOutput output_ = RenderOutput::Combined;
-    Program program_;   // built lazily: the GI variant depends on gi_
+    DepthPrepass depth_prepass_;
+    Program program_;   // built lazily: the GI variant and the pre-pass decide the defines
     int program_mode_ = -1;
+    bool program_early_z_ = false;
+    Program depth_program_;   // built on first use
 };
 
 }  // namespace lc

@@ -35,6 +35,7 @@ public:
                 const AreaLightSet& area_lights)
         : grid_(grid), radiance_(radiance), cones_(cones), area_lights_(area_lights) {}
     int mode() const override { return 2; }
+    bool traces_per_pixel() const override { return true; }
     void bind(const Program& program) const override {
         set_cone_uniforms(program, grid_, cones_, radiance_);
         area_lights_.bind();
@@ -55,6 +56,7 @@ public:
     LightmapPixelSpecularGi(GLuint lightmap, const VoxelGrid& grid, const RadianceVolume& radiance, const ConeOptions& cones)
         : lightmap_(lightmap), grid_(grid), radiance_(radiance), cones_(cones) {}
     int mode() const override { return 4; }
+    bool traces_per_pixel() const override { return true; }
     void bind(const Program& program) const override {
         set_cone_uniforms(program, grid_, cones_, radiance_);
         glBindTextureUnit(3, lightmap_);

@@ -17,6 +17,11 @@
 #ifndef LC_GI_MODE
 #define LC_GI_MODE 0
 #endif
+#ifdef LC_EARLY_DEPTH_TEST
+// After the renderer's depth pre-pass: hidden fragments never run (their
+// cones are not traced); depth writes are off, so the discard below is safe.
+layout(early_fragment_tests) in;
+#endif
 
 layout(std140, binding = 0) uniform LightBlock {
     ivec4 u_light_count;   // x = number of lights

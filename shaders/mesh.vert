@@ -10,6 +10,9 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv0;
 out vec2 v_uv1;
+// The depth pre-pass and the shading pass run this with different fragment
+// shaders; both must produce the very same depth for their LEQUAL test.
+invariant gl_Position;
 
 void main() {
     v_world = a_position;   // meshes are stored in world space

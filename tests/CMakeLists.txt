@@ -104,6 +104,8 @@ cli_test(error.refine-engine fail "--refine-engine must be auto, gpu or cpu" ${L
 cli_test(error.refine-ms fail "--refine-ms must be in" ${LC} serve --refine on --refine-ms 0)
 cli_test(session.help ok "--script.*--mode" ${LC} session --help)
 cli_test(bench.help ok "--move-frames.*--share-frames" ${LC} bench vrlm --help)
+cli_test(bench.pixel ok "per-pixel VCT 64x48, 16\\^3 voxels: [0-9.]+ ms with the depth pre-pass, [0-9.]+ ms without.*pixel.json"
+         ${LC} bench pixel --sizes 64x48 --voxel-list 16 --frames 1 --lightmap 64 --out ${CLI_OUT}/bench-pixel)
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
          ${LC} bench vrlm --lightmap 64 --voxels 32 --client-size 96x54 --move-frames 6 --idle-frames 3
          --share-frames 12 --fill-rows 32 --out ${CLI_OUT}/bench-vrlm)
@@ -210,6 +212,14 @@ cli_test(compare.three-cornell ok "native vs three.js: SSIM 0.9[5-9]"
 cli_test(compare.three-glossy-directional ok "native vs three.js: SSIM 0.9[5-9]"
          ${LC} compare --client three --scene builtin:cornell-glossy --specular directional --lightmap 128 --voxels 64
          --size 320x240 --out ${CLI_OUT}/compare-three-directional)
+# One shared scene too, where ../shared is there (the suite itself needs only built-in scenes):
+# the shared Cornell box, lit by its emissive quad alone.
+set(SHARED_CORNELL_BOX ${CMAKE_SOURCE_DIR}/../shared/scenes/cornell-box/CornellBox-Original.gltf)
+if(EXISTS ${SHARED_CORNELL_BOX})
+  cli_test(compare.three-shared-cornell-box ok "native vs three.js: SSIM 0.9[5-9]"
+           ${LC} compare --client three --scene ${SHARED_CORNELL_BOX} --lightmap 128 --voxels 64 --size 320x240
+           --out ${CLI_OUT}/compare-three-shared-box)
+endif()
 cli_test(compare.error.static-needs-three fail "--static needs --client three"
          ${LC} compare --static ${CLI_OUT} --out ${CLI_OUT}/compare-bad)
 # Directional specular: two pages at two cameras open at once, served by one stream, each

@@ -96,6 +96,35 @@ TEST_CASE("Cornell box: colour bleeding, indirect ceiling, lightmap agrees with 
     CHECK(s > 0.93);
 }
 
+TEST_CASE("the per-pixel cone tracer's depth pre-pass changes no pixel", "[gi][render]") {
+    // Shading only the nearest surface (early depth test after a depth-only
+    // pass) must give the picture of plain forward shading, bit for bit but
+    // for ties between coplanar surfaces, which builtin:cornell has none of.
+    auto b = test::bake_scene(load_scene("builtin:cornell"), small_bake(64, 32));
+    const Camera camera = choose_camera(b->scene, {});
+    DirectRenderer renderer(*b->gpu, {256});
+    ScreenVctGi screen(b->baker->grid(), b->baker->radiance(), b->baker->cones(), b->baker->area_lights());
+    renderer.set_gi(&screen);
+    CHECK(renderer.uses_depth_prepass());   // Auto: per-pixel cones
+    const FloatImage with = renderer.render(camera, 96, 72);
+    renderer.set_depth_prepass(DepthPrepass::Off);
+    CHECK_FALSE(renderer.uses_depth_prepass());
+    const FloatImage without = renderer.render(camera, 96, 72);
+    REQUIRE(with.rgba.size() == without.rgba.size());
+    double max_diff = 0.0, sum = 0.0;
+    for (std::size_t i = 0; i < with.rgba.size(); ++i) {
+        max_diff = std::max(max_diff, double(std::abs(with.rgba[i] - without.rgba[i])));
+        sum += without.rgba[i];
+    }
+    std::cout << "depth pre-pass: max |difference| " << max_diff << " (mean value " << sum / with.rgba.size() << ")\n";
+    CHECK(sum > 0.0);
+    CHECK(max_diff < 1e-5);
+    LightmapGi lightmap(b->baker->lightmap());
+    renderer.set_gi(&lightmap);
+    renderer.set_depth_prepass(DepthPrepass::Auto);
+    CHECK_FALSE(renderer.uses_depth_prepass());   // a lightmap fetch is cheaper than a second pass
+}
+
 TEST_CASE("closed white box: bounces grow towards the geometric-series limit, never past it", "[gi][bounces]") {
     const float albedo = 0.5f;
     const Scene scene = closed_white_box(albedo);

@@ -244,6 +244,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
     // The baseline's GI map target at the client resolution.
     DirectRenderer renderer(gpu, {512});
     renderer.set_output(RenderOutput::Indirect);
+    if (!options.baseline_depth_prepass) renderer.set_depth_prepass(DepthPrepass::Off);
     std::unique_ptr<ScreenVctGi> screen_gi;
     Framebuffer fbo;
     Texture color, depth;

@@ -58,6 +58,7 @@ struct SessionOptions {
     BakeOptions bake;
     int fill_rows_per_frame = 64;
     int client_width = 1920, client_height = 1080;   // the baseline's GI map size
+    bool baseline_depth_prepass = true;               // the baseline shades each pixel once (DirectRenderer)
     std::filesystem::path dump_dir;                   // empty: no dumps
 };
 

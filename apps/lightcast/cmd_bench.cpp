@@ -70,6 +70,7 @@ int run_bench_all(int argc, char** argv);
 int run_bench_web(int argc, char** argv);
 int run_bench_soak(int argc, char** argv);
 int run_bench_refine(int argc, char** argv);
+int run_bench_pixel(int argc, char** argv);
 
 int run_bench(int argc, char** argv) {
     if (argc >= 2 && std::strcmp(argv[1], "stream") == 0) return run_bench_stream(argc, argv);
@@ -80,9 +81,10 @@ int run_bench(int argc, char** argv) {
     if (argc >= 2 && std::strcmp(argv[1], "web") == 0) return run_bench_web(argc, argv);
     if (argc >= 2 && std::strcmp(argv[1], "soak") == 0) return run_bench_soak(argc, argv);
     if (argc >= 2 && std::strcmp(argv[1], "refine") == 0) return run_bench_refine(argc, argv);
+    if (argc >= 2 && std::strcmp(argv[1], "pixel") == 0) return run_bench_pixel(argc, argv);
     if (argc < 2 || std::strcmp(argv[1], "vrlm") != 0) {
         if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
-            std::puts("usage: lightcast bench vrlm|stream|error|sweep|views|web|soak|refine|all [options]\n\nbenchmarks:\n"
+            std::puts("usage: lightcast bench vrlm|stream|error|sweep|views|web|soak|refine|pixel|all [options]\n\nbenchmarks:\n"
                       "  vrlm     VRLM against the Cloud Baking baseline (see 'lightcast bench vrlm --help')\n"
                       "  stream   lightmap stream bitrate against 1080p pixel streaming, server time with\n"
                       "           1, 8 and 32 clients (see 'lightcast bench stream --help')\n"
@@ -95,6 +97,8 @@ int run_bench(int argc, char** argv) {
                       "           codes, SIGTERM (see 'lightcast bench soak --help')\n"
                       "  refine   error over wall time while the server refines by path tracing after a light\n"
                       "           change, with the stream's bitrate (see 'lightcast bench refine --help')\n"
+                      "  pixel    the per-pixel cone tracer's frame time with and without the depth pre-pass\n"
+                      "           (see 'lightcast bench pixel --help')\n"
                       "  all      every experiment on builtin:cornell and the shared scenes, with summary.json");
             return 0;
         }

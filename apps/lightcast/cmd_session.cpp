@@ -14,7 +14,9 @@ namespace lc {
 void add_session_options(ArgParser& args) {
     args.option("--fill-rows", "N", "fill budget: lightmap rows swept for stale texels per frame", "64")
         .option("--client-size", "WxH", "client resolution (the Cloud Baking GI map size)", "1920x1080")
-        .option("--mark-size", "W", "width of the VRLM depth maps (height from the aspect)", "320");
+        .option("--mark-size", "W", "width of the VRLM depth maps (height from the aspect)", "320")
+        .flag("--no-depth-prepass", "the Cloud Baking GI map without its depth pre-pass (every covered fragment\n"
+              "traces its cones, as before the pre-pass existed)");
 }
 
 SessionOptions session_options_from_args(const ArgParser& args) {
@@ -23,6 +25,7 @@ SessionOptions session_options_from_args(const ArgParser& args) {
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     std::tie(o.client_width, o.client_height) = parse_size("--client-size", args.require("--client-size"));
     o.bake.marker.depth_width = parse_int("--mark-size", args.require("--mark-size"), 16, 4096);
+    o.baseline_depth_prepass = !args.has("--no-depth-prepass");
     return o;
 }
 

@@ -26,10 +26,12 @@ constexpr const char* kHelp =
     "  compare  the native frame and the web page's frame side by side (SSIM, difference image)\n"
     "  session  run a scripted session frame by frame (VRLM or the Cloud Baking baseline)\n"
     "  bench    benchmarks: 'bench vrlm' (VRLM vs Cloud Baking, paper figures 10 and 11),\n"
-    "           'bench stream' (lightmap stream vs pixel streaming, server time with many clients)\n"
+    "           'bench stream' (lightmap stream vs pixel streaming, server time with many clients),\n"
+    "           'bench pixel' (the per-pixel cone tracer with and without its depth pre-pass); 'bench --help'\n"
     "\n"
     "Run 'lightcast COMMAND --help' for the options of a command.\n"
-    "Environment: LIGHTCAST_LOG=error|warn|info|debug, LIGHTCAST_SHADER_DIR=<shaders folder>.\n";
+    "Environment: LIGHTCAST_LOG=error|warn|info|debug, LIGHTCAST_SHADER_DIR=<shaders folder>,\n"
+    "LIGHTCAST_EGL_DEVICE=N (EGL device N only).\n";
 
 struct Command {
     const char* name;
