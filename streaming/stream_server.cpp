@@ -3,6 +3,7 @@
 #include <libwebsockets.h>
 
 #include "engine/log.h"
+#include "streaming/prometheus_text.h"
 
 #include <algorithm>
 #include <cstring>
@@ -391,7 +392,7 @@ int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std:
             body = hooks_.status_json ? hooks_.status_json() : "{}";
         } else if (std::strcmp(uri, "/metrics") == 0) {
             body = hooks_.metrics_text ? hooks_.metrics_text() : "";
-            type = "text/plain; version=0.0.4; charset=utf-8";
+            type = PrometheusText::kContentType;
         } else if (std::strcmp(uri, "/healthz") == 0) {
             const std::string problem = hooks_.health ? hooks_.health() : "";
             status = problem.empty() ? HTTP_STATUS_OK : HTTP_STATUS_SERVICE_UNAVAILABLE;
