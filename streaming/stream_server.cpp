@@ -268,6 +268,7 @@ int StreamServer::on_ws_event(lws* wsi, int reason, void* user, void* in, std::s
             }
             if (static_cast<int>(clients_.size()) >= options_.max_clients) {
                 log_warn("refusing a WebSocket client from ", peer, ": ", clients_.size(), " clients already (close 1013)");
+                ++refused_handshakes_;
                 const char why[] = "too many clients";
                 lws_close_reason(wsi, static_cast<lws_close_status>(1013), (unsigned char*)why, sizeof(why) - 1);
                 session->client = 0;
@@ -354,12 +355,12 @@ bool StreamServer::origin_allowed(lws* wsi) const {
 
 std::string StreamServer::cors_origin(lws* wsi) const {
     // A page of another origin (a three.js app on its own server) fetches the
-    // scene and the shared GLSL from here: echo its Origin when it may also
-    // open the WebSocket (any origin without --allow-origin).
+    // scene and the shared GLSL from here. Only origins named with
+    // --allow-origin may read them: without it, any web page the user visits
+    // could read a local server's /status, /metrics and scene.
     char origin[256] = {};
-    if (lws_hdr_copy(wsi, origin, sizeof(origin), WSI_TOKEN_ORIGIN) <= 0) return {};
-    if (!options_.allowed_origins.empty() &&
-        std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) == options_.allowed_origins.end())
+    if (options_.allowed_origins.empty() || lws_hdr_copy(wsi, origin, sizeof(origin), WSI_TOKEN_ORIGIN) <= 0) return {};
+    if (std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) == options_.allowed_origins.end())
         return {};
     return origin;
 }
@@ -367,15 +368,18 @@ std::string StreamServer::cors_origin(lws* wsi) const {
 int StreamServer::on_http_event(lws* wsi, int reason, void* user, void* in, std::size_t) {
     auto* session = static_cast<SessionData*>(user);
     if (reason == LWS_CALLBACK_ADD_HEADERS) {   // files from the mounts
-        const std::string origin = cors_origin(wsi);
-        if (origin.empty()) return 0;
         auto* args = static_cast<lws_process_html_args*>(in);
         auto** p = reinterpret_cast<unsigned char**>(&args->p);
         unsigned char* end = reinterpret_cast<unsigned char*>(args->p) + args->max_len;
-        if (lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("access-control-allow-origin:"),
-                                        reinterpret_cast<const unsigned char*>(origin.data()), int(origin.size()), p, end) ||
+        // Vary on every file: a cache must not hand one origin's answer to another.
+        if (!options_.allowed_origins.empty() &&
             lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("vary:"),
                                         reinterpret_cast<const unsigned char*>("Origin"), 6, p, end))
+            return 1;
+        const std::string origin = cors_origin(wsi);
+        if (!origin.empty() &&
+            lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("access-control-allow-origin:"),
+                                        reinterpret_cast<const unsigned char*>(origin.data()), int(origin.size()), p, end))
             return 1;
         return 0;
     }

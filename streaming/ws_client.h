@@ -44,9 +44,11 @@ inline int connect_tcp(int port) {
 // One HTTP GET; returns the status code and the body. `pump` runs the server
 // meanwhile (tests drive a single-threaded server).
 template <class Pump>
-std::pair<int, std::string> http_get(int port, const std::string& path, Pump pump, int timeout_ms = 5000) {
+std::pair<int, std::string> http_get(int port, const std::string& path, Pump pump, int timeout_ms = 5000,
+                                     const std::string& extra_headers = "", std::string* headers = nullptr) {
     const int fd = connect_tcp(port);
-    const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+    const std::string req =
+        "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + extra_headers + "\r\n";
     ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
     std::string response;
     char buf[65536];
@@ -73,6 +75,7 @@ std::pair<int, std::string> http_get(int port, const std::string& path, Pump pum
     if (response.size() < 12) return {0, ""};
     const int status = std::stoi(response.substr(9, 3));
     const auto body = response.find("\r\n\r\n");
+    if (headers) *headers = response.substr(0, body);   // the status line and headers, as sent
     return {status, body == std::string::npos ? "" : response.substr(body + 4)};
 }
 

@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -520,6 +521,7 @@ TEST_CASE("clients over the limit are refused, shutdown sends close frames", "[s
     while ((m = c.receive(f.pump(), 3000)) && m->opcode != 8) {}
     REQUIRE(m);
     CHECK(m->close_code() == 1013);
+    CHECK(f.server->metrics_text().find("lightcast_refused_handshakes_total 1\n") != std::string::npos);
     f.server->shutdown();
     while ((m = a.receive([] {}, 2000)) && m->opcode != 8) {}
     REQUIRE(m);
@@ -574,6 +576,33 @@ TEST_CASE("message and light-edit floods are rate limited, then closed with 1008
             FAIL("no lights list after a steady edit");
         }
     }
+}
+
+TEST_CASE("CORS headers go to allowed origins only, and /metrics says its format", "[server][limits]") {
+    ServerFixture f("secret", 64, [](RenderServerOptions& o) { o.network.allowed_origins = {"https://app.example"}; });
+    auto headers_of = [&](const std::string& path, const std::string& origin) {
+        std::string headers;
+        const int status =
+            http_get(f.server->port(), path, f.pump(), 5000, origin.empty() ? "" : "Origin: " + origin + "\r\n", &headers).first;
+        CHECK(status == 200);
+        for (char& ch : headers) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+        return headers;
+    };
+    for (const char* path : {"/scene/scene.gltf", "/status", "/metrics"}) {
+        INFO(path);
+        CHECK(headers_of(path, "https://app.example").find("access-control-allow-origin: https://app.example") !=
+              std::string::npos);
+        CHECK(headers_of(path, "https://evil.example").find("access-control-allow-origin") == std::string::npos);
+        CHECK(headers_of(path, "null").find("access-control-allow-origin") == std::string::npos);
+        CHECK(headers_of(path, "").find("access-control-allow-origin") == std::string::npos);
+    }
+    CHECK(headers_of("/scene/scene.gltf", "https://evil.example").find("vary: origin") != std::string::npos);
+    CHECK(headers_of("/metrics", "").find("content-type: text/plain; version=0.0.4") != std::string::npos);
+    // Without --allow-origin no page of another origin may read anything.
+    ServerFixture open;
+    std::string headers;
+    http_get(open.server->port(), "/status", open.pump(), 5000, "Origin: https://app.example\r\n", &headers);
+    CHECK(headers.find("ccess-control-allow-origin") == std::string::npos);
 }
 
 TEST_CASE("only the server's own and allowed origins may open the WebSocket", "[server][limits]") {

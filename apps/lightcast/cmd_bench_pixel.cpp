@@ -95,11 +95,14 @@ int run_bench_pixel(int argc, char** argv) {
     for (const int voxels : voxel_list) {
         bake.voxels = voxels;
         bake.camera_position = camera.position;
-        DirectRenderer renderer(gpu);
-        LightmapBaker baker(gpu, renderer.lights(), bake);
+        // One renderer per variant: switching one renderer would rebuild its
+        // program every frame and time the compile.
+        DirectRenderer with_prepass(gpu, {1024, DepthPrepass::On}), without_prepass(gpu, {1024, DepthPrepass::Off});
+        LightmapBaker baker(gpu, with_prepass.lights(), bake);
         baker.bake();   // the voxels, their light and bounces: what the baseline has before its frames
         ScreenVctGi screen(baker.grid(), baker.radiance(), baker.cones(), baker.area_lights());
-        renderer.set_gi(&screen);
+        with_prepass.set_gi(&screen);
+        without_prepass.set_gi(&screen);
         for (const auto& [width, height] : sizes) {
             Framebuffer fbo = Framebuffer::create();
             Texture color = create_texture_2d(GL_RGBA16F, width, height, GL_NEAREST);
@@ -107,15 +110,11 @@ int run_bench_pixel(int argc, char** argv) {
             glNamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, color.id(), 0);
             glNamedFramebufferTexture(fbo.id(), GL_DEPTH_ATTACHMENT, depth.id(), 0);
             std::vector<double> on, off;
-            for (const DepthPrepass p : {DepthPrepass::On, DepthPrepass::Off}) {   // warm-up: compiles both variants
-                renderer.set_depth_prepass(p);
-                timed_frame(renderer, camera, fbo.id(), width, height);
-            }
+            timed_frame(with_prepass, camera, fbo.id(), width, height);   // warm-up: each compiles its program
+            timed_frame(without_prepass, camera, fbo.id(), width, height);
             for (int f = 0; f < frames; ++f) {
-                for (const DepthPrepass p : {DepthPrepass::On, DepthPrepass::Off}) {
-                    renderer.set_depth_prepass(p);
-                    (p == DepthPrepass::On ? on : off).push_back(timed_frame(renderer, camera, fbo.id(), width, height));
-                }
+                on.push_back(timed_frame(with_prepass, camera, fbo.id(), width, height));
+                off.push_back(timed_frame(without_prepass, camera, fbo.id(), width, height));
             }
             const double m_on = median(on), m_off = median(off);
             std::printf("per-pixel VCT %dx%d, %d^3 voxels: %.1f ms with the depth pre-pass, %.1f ms without (ratio %.3f; "

@@ -104,6 +104,12 @@ int run_compare(int argc, char** argv) {
             if (!std::filesystem::exists(*static_dir / file))
                 throw UsageError(cat("--static ", static_dir->string(), ": no ", file, " (make it with lightcast-studio --export)"));
         static_lightmap = read_exr((*static_dir / "lightmap.exr").string());
+        if (static_lightmap->width != static_lightmap->height)
+            throw UsageError(cat("--static: ", static_dir->string(), "/lightmap.exr is ", static_lightmap->width, "x",
+                                 static_lightmap->height, ", not a square lightmap"));
+        if (args.has("--lightmap") && parse_int("--lightmap", args.require("--lightmap"), 1, 1 << 16) != static_lightmap->width)
+            throw UsageError(cat("--static: the export's lightmap is ", static_lightmap->width,
+                                 "^2; leave out --lightmap (its atlas must be the export's)"));
     }
 
     Scene scene = load_scene_from_args(args);

@@ -83,8 +83,12 @@ export class LightcastGI {
         this.texture.setFrame(frame);   // uploaded at the next render
         previous?.close();
         this.framesShown++;
-        this.emit('frame', frame);
-        return true;
+        try {
+          this.emit('frame', frame);
+        } catch (e) {
+          this.report(`a 'frame' listener threw: ${e.message}`);
+        }
+        return true;   // the texture owns the frame now, even if a listener threw
       },
       onLights: (list) => {
         this.serverLights?.set(list);

@@ -1,8 +1,8 @@
 // The server's punctual lights (the protocol's `lights` list, KHR_lights_punctual
 // units: directional in lux, point and spot in candela) as three.js lights,
-// which use the same physical units since r155. Differences left (docs/three.md):
-// three.js squares the range window and clamps 1/d^2 below d = 0.1, and its
-// spot cone is a smoothstep where lightcast squares a linear ramp.
+// which use the same physical units since r155. three.js's own falloff (a
+// squared range window, 1/d^2 clamped below d = 0.1, a smoothstep spot cone)
+// differs from glTF's: material-patch.js replaces it in patched materials.
 import { DirectionalLight, Group, PointLight, SpotLight, Vector3 } from 'three';
 
 const v3 = (a) => new Vector3(a[0], a[1], a[2]);
