@@ -75,7 +75,9 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     glBindTextureUnit(4, radiance.base);
     glBindTextureUnit(22, radiance.base_back);
     glBindTextureUnit(23, radiance.side_axis);
-    for (int d = 0; d < 6; ++d) glBindTextureUnit(14 + d, radiance.aniso[d]);
+    for (int axis = 0; axis < 3; ++axis) glBindTextureUnit(14 + axis, radiance.aniso_pairs[axis]);
+    program.set("u_aniso_half", radiance.layout.half);
+    program.set("u_aniso_gap", radiance.layout.gap);
 }
 
 namespace {

@@ -4,6 +4,14 @@
 
 namespace lc {
 
+AnisoLayout AnisoLayout::for_grid(const VoxelGrid& grid) {
+    AnisoLayout layout;
+    layout.half = std::max(grid.resolution / 2, 1);
+    // One texel at the coarsest mip level, which is 2^(levels - 1) smaller.
+    layout.gap = 1 << (std::max(grid.levels() - 1, 1) - 1);
+    return layout;
+}
+
 LightInjection::LightInjection(const VoxelGrid& grid)
     : grid_(grid),
       program_({{GL_COMPUTE_SHADER, "inject_light.comp"}}, {LightSet::max_lights_define()}),
@@ -27,10 +35,16 @@ LightInjection::LightInjection(const VoxelGrid& grid)
     glTextureStorage3D(radiance_back_.id(), 1, GL_RGBA16F, r, r, r);
     configure(radiance_back_.id(), 1);
     const int aniso_levels = std::max(grid.levels() - 1, 1);
-    for (Texture& t : aniso_) {
+    layout_ = AnisoLayout::for_grid(grid);
+    for (int axis = 0; axis < 3; ++axis) {
+        Texture& t = aniso_pairs_[axis];
         t = Texture::create(GL_TEXTURE_3D);
-        glTextureStorage3D(t.id(), aniso_levels, GL_RGBA16F, r / 2, r / 2, r / 2);
+        int extent[3] = {layout_.half, layout_.half, layout_.half};
+        extent[axis] = layout_.width();
+        glTextureStorage3D(t.id(), aniso_levels, GL_RGBA16F, extent[0], extent[1], extent[2]);
         configure(t.id(), aniso_levels);
+        for (int level = 0; level < aniso_levels; ++level)   // the gaps stay empty
+            glClearTexImage(t.id(), level, GL_RGBA, GL_FLOAT, transparent);
     }
     glTextureStorage3D(empty_bounce_.id(), 1, GL_RGBA16F, 1, 1, 1);
     glClearTexImage(empty_bounce_.id(), 0, GL_RGBA, GL_FLOAT, transparent);
@@ -70,14 +84,17 @@ void LightInjection::build_mips() {
         const int size = grid_.resolution >> (level + 1);
         // Level 1 of the volume is built from the isotropic base; each later
         // level from the same direction's previous one.
-        for (int d = 0; d < 6; ++d) glBindTextureUnit(10 + d, level == 0 ? radiance_.id() : aniso_[d].id());
+        for (int axis = 0; axis < 3; ++axis)
+            glBindTextureUnit(10 + axis, level == 0 ? radiance_.id() : aniso_pairs_[axis].id());
         mip_program_.set("u_src_level", level == 0 ? 0 : level - 1);
         mip_program_.set("u_from_base", level == 0 ? 1 : 0);
+        mip_program_.set("u_negative_offset", layout_.negative_offset() >> level);
+        mip_program_.set("u_src_negative_offset", level == 0 ? 0 : layout_.negative_offset() >> (level - 1));
         glBindTextureUnit(16, radiance_back_.id());
         glBindTextureUnit(17, side_axis_);
         mip_program_.set("u_size", size);
-        for (int d = 0; d < 6; ++d)
-            glBindImageTexture(d, aniso_[d].id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+        for (int axis = 0; axis < 3; ++axis)
+            glBindImageTexture(axis, aniso_pairs_[axis].id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
         const GLuint groups = (size + 3) / 4;
         glDispatchCompute(groups, groups, groups);
         glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -89,7 +106,8 @@ RadianceVolume LightInjection::radiance() const {
     v.base = radiance_.id();
     v.base_back = radiance_back_.id();
     v.side_axis = side_axis_;
-    for (int d = 0; d < 6; ++d) v.aniso[d] = aniso_[d].id();
+    for (int axis = 0; axis < 3; ++axis) v.aniso_pairs[axis] = aniso_pairs_[axis].id();
+    v.layout = layout_;
     return v;
 }
 

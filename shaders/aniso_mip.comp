@@ -6,22 +6,23 @@
 // leaking through walls at coarse levels. Built from the base level, each
 // voxel shows a travel direction the side of its surface facing it (front or
 // back radiance, see inject_light.comp), so a thin wall lit on one side is
-// dark when seen from the other.
+// dark when seen from the other. The two directions of an axis share one
+// texture, side by side along that axis (gi/light_injection.h, AnisoLayout):
+// -axis starts u_negative_offset texels in at the level written.
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
-layout(binding = 10) uniform sampler3D u_src[6];   // previous level per direction (all = the base at level 1)
+layout(binding = 10) uniform sampler3D u_src[3];   // previous level per axis (all = the base at level 1)
 layout(binding = 16) uniform sampler3D u_base_back;   // the base's back-side radiance
 layout(binding = 17) uniform sampler3D u_side_axis;   // the voxels' side axes (xyz)
-layout(rgba16f, binding = 0) uniform writeonly image3D u_dst_px;
-layout(rgba16f, binding = 1) uniform writeonly image3D u_dst_nx;
-layout(rgba16f, binding = 2) uniform writeonly image3D u_dst_py;
-layout(rgba16f, binding = 3) uniform writeonly image3D u_dst_ny;
-layout(rgba16f, binding = 4) uniform writeonly image3D u_dst_pz;
-layout(rgba16f, binding = 5) uniform writeonly image3D u_dst_nz;
+layout(rgba16f, binding = 0) uniform writeonly image3D u_dst_x;
+layout(rgba16f, binding = 1) uniform writeonly image3D u_dst_y;
+layout(rgba16f, binding = 2) uniform writeonly image3D u_dst_z;
 
-uniform int u_size;        // output voxels per edge
-uniform int u_src_level;   // level to read in u_src
-uniform int u_from_base;   // 1: u_src is the base level (front side), pick a side per voxel
+uniform int u_size;                  // output voxels per edge (one direction)
+uniform int u_src_level;             // level to read in u_src
+uniform int u_from_base;             // 1: u_src is the base level (front side), pick a side per voxel
+uniform int u_negative_offset;       // where -axis starts in the written level
+uniform int u_src_negative_offset;   // and in the level read
 
 #include "gi/voxel_sides.glsl"
 
@@ -35,12 +36,11 @@ vec4 child(int dir, ivec3 v) {
         vec4 seen = lc_facing_side(front, texelFetch(u_base_back, v, 0).rgb, axis, LC_TRAVEL[dir]);
         return seen * lc_edge_on_coverage(u_side_axis, v, axis, LC_TRAVEL[dir]);
     }
-    if (dir == 0) return texelFetch(u_src[0], v, u_src_level);
-    if (dir == 1) return texelFetch(u_src[1], v, u_src_level);
-    if (dir == 2) return texelFetch(u_src[2], v, u_src_level);
-    if (dir == 3) return texelFetch(u_src[3], v, u_src_level);
-    if (dir == 4) return texelFetch(u_src[4], v, u_src_level);
-    return texelFetch(u_src[5], v, u_src_level);
+    int axis = dir / 2;
+    if ((dir & 1) == 1) v[axis] += u_src_negative_offset;
+    if (axis == 0) return texelFetch(u_src[0], v, u_src_level);
+    if (axis == 1) return texelFetch(u_src[1], v, u_src_level);
+    return texelFetch(u_src[2], v, u_src_level);
 }
 
 vec4 over(vec4 front, vec4 back) {
@@ -68,10 +68,10 @@ void main() {
     ivec3 o = ivec3(gl_GlobalInvocationID);
     if (any(greaterThanEqual(o, ivec3(u_size)))) return;
     ivec3 base = o * 2;
-    imageStore(u_dst_px, o, reduce(0, base, 0, true));
-    imageStore(u_dst_nx, o, reduce(1, base, 0, false));
-    imageStore(u_dst_py, o, reduce(2, base, 1, true));
-    imageStore(u_dst_ny, o, reduce(3, base, 1, false));
-    imageStore(u_dst_pz, o, reduce(4, base, 2, true));
-    imageStore(u_dst_nz, o, reduce(5, base, 2, false));
+    imageStore(u_dst_x, o, reduce(0, base, 0, true));
+    imageStore(u_dst_x, o + ivec3(u_negative_offset, 0, 0), reduce(1, base, 0, false));
+    imageStore(u_dst_y, o, reduce(2, base, 1, true));
+    imageStore(u_dst_y, o + ivec3(0, u_negative_offset, 0), reduce(3, base, 1, false));
+    imageStore(u_dst_z, o, reduce(4, base, 2, true));
+    imageStore(u_dst_z, o + ivec3(0, 0, u_negative_offset), reduce(5, base, 2, false));
 }

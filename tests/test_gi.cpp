@@ -96,6 +96,46 @@ TEST_CASE("Cornell box: colour bleeding, indirect ceiling, lightmap agrees with 
     CHECK(s > 0.93);
 }
 
+TEST_CASE("anisotropic mips: each axis texture holds +axis and -axis apart, the gap between them empty", "[gi]") {
+    // gi/light_injection.h, AnisoLayout. Cornell's side walls are lit inside
+    // only: in the grid's outermost cells a cone travelling outwards meets a
+    // wall's lit face first, one travelling inwards its dark outside. So the
+    // +x half of the x texture is bright at x = max and the -x half at
+    // x = 0, and not the other way round; a swapped or overlapping half, or
+    // light in the gap, fails this.
+    auto b = test::bake_scene(load_scene("builtin:cornell"), small_bake(64, 32));
+    const RadianceVolume v = b->baker->radiance();
+    const AnisoLayout& layout = v.layout;
+    REQUIRE(layout.half == 16);
+    const int levels = std::max(b->baker->grid().levels() - 1, 1);
+    REQUIRE(layout.gap == (1 << (levels - 1)));
+    for (int level = 0; level < levels; ++level) {
+        const int half = layout.half >> level, gap = layout.gap >> level, width = layout.width() >> level;
+        REQUIRE(gap >= 1);
+        std::vector<float> texels(static_cast<std::size_t>(width) * half * half * 4);
+        glGetTextureImage(v.aniso_pairs[0], level, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(texels.size() * sizeof(float)),
+                          texels.data());
+        // Luminance summed over one x column of the packed texture.
+        auto column = [&](int x) {
+            double sum = 0.0;
+            for (int z = 0; z < half; ++z)
+                for (int y = 0; y < half; ++y) {
+                    const float* t = &texels[4 * (static_cast<std::size_t>(x) + width * (y + static_cast<std::size_t>(half) * z))];
+                    sum += 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
+                }
+            return sum;
+        };
+        for (int x = half; x < half + gap; ++x) CHECK(column(x) == 0.0);
+        const int negative = half + gap;
+        const double plus_far = column(half - 1), plus_near = column(0);
+        const double minus_far = column(negative + half - 1), minus_near = column(negative);
+        INFO("level " << level << ": +x at x=0 / max " << plus_near << " / " << plus_far << ", -x " << minus_near << " / "
+                      << minus_far);
+        CHECK(plus_far > 2.0 * minus_far);
+        CHECK(minus_near > 2.0 * plus_near);
+    }
+}
+
 TEST_CASE("the per-pixel cone tracer's depth pre-pass changes no pixel", "[gi][render]") {
     // Shading only the nearest surface (early depth test after a depth-only
     // pass) must give the picture of plain forward shading, bit for bit but

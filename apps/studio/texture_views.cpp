@@ -143,11 +143,12 @@ void VoxelSliceView::run(GLuint albedo, const RadianceVolume& radiance, int reso
     program_.set("u_slice", std::clamp(s.slice, 0, size - 1));
     program_.set("u_exposure", s.exposure_ev);
     glBindTextureUnit(0, is_albedo ? albedo : radiance.base);
-    for (int d = 0; d < 6; ++d) glBindTextureUnit(1 + d, radiance.aniso[d]);
+    for (int axis = 0; axis < 3; ++axis) glBindTextureUnit(1 + axis, radiance.aniso_pairs[axis]);
+    program_.set("u_negative_offset", level > 0 ? radiance.layout.negative_offset() >> (level - 1) : 0);
     glBindImageTexture(0, out_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
     glDispatchCompute(groups(size), groups(size), 1);
     finish_pass();
-    unbind_units(7, 1);
+    unbind_units(4, 1);
 }
 
 DisplayPass::DisplayPass() : program_({{GL_COMPUTE_SHADER, "studio_display.comp"}}) {}

@@ -1,9 +1,11 @@
 // Voxel cone tracing through the radiance volume: RGB is outgoing radiance
 // premultiplied by opacity, A is opacity. Level 0 keeps the front and back
 // side of each voxel's surface (bindings 4, 22; side axes at 23, see
-// gi/voxel_sides.glsl); coarser levels are anisotropic, one volume per travel direction (+x, -x,
-// +y, -y, +z, -z at bindings 14..19, their level 0 = volume level 1): the mip
-// chain stands for the sparse octree of the paper. Used by the lightmap pass
+// gi/voxel_sides.glsl); coarser levels are anisotropic, one volume per travel
+// direction, the two of each axis side by side in one texture (x, y, z at
+// bindings 14..16, their level 0 = volume level 1; layout in
+// gi/light_injection.h, AnisoLayout): the mip chain stands for the sparse
+// octree of the paper. Used by the lightmap pass
 // and by the per-pixel screen-vct reference, so both trace identical cones.
 #ifndef LC_CONE_TRACE_GLSL
 #define LC_CONE_TRACE_GLSL
@@ -17,7 +19,7 @@
 layout(binding = 4) uniform sampler3D u_radiance;          // level 0, front sides
 layout(binding = 22) uniform sampler3D u_radiance_back;    // level 0, back sides
 layout(binding = 23) uniform sampler3D u_voxel_side_axis;  // the voxels' side axes
-layout(binding = 14) uniform sampler3D u_radiance_aniso[6];
+layout(binding = 14) uniform sampler3D u_radiance_aniso[3];   // +axis | gap | -axis along each axis
 
 uniform vec3 u_grid_origin;      // world position of the volume's min corner
 uniform float u_grid_size;       // world edge length of the cubic volume
@@ -28,6 +30,8 @@ uniform float u_normal_offset;   // start offset along the normal, in voxels
 uniform int u_cone_count;
 uniform float u_cone_tan;        // tan(half aperture) of the diffuse cones
 uniform vec4 u_cones[LC_MAX_CONES];   // tangent-space unit directions (z = normal), w = weight
+uniform int u_aniso_half;        // one direction's texels per edge at aniso level 0
+uniform int u_aniso_gap;         // empty texels between the two directions there
 uniform mat3 u_l1_fit;           // directional specular: inverse scatter of the cone directions (directional_fit_matrix)
 
 // Duff et al. 2017: a continuous orthonormal basis around n.
@@ -53,27 +57,28 @@ vec4 lc_with_cell(vec4 filtered, vec4 cell) {
     return vec4(filtered.a > 1e-6 ? filtered.rgb * (alpha / filtered.a) : cell.rgb, alpha);
 }
 
-// The centre of the cell of whole level `l` of the anisotropic volumes (their
-// level 0 is the grid's level 1) holding uvw: a filtered sample there reads
-// exactly that cell. The size comes from the grid, not textureSize():
-// llvmpipe answers that query with one level for a whole SIMD group, so
-// lanes at other levels got another cell and a texel's value depended on
-// which texels were traced with it.
-vec3 lc_cell_centre(vec3 uvw, float l) {
+// The cell of whole level `l` of the anisotropic volumes (their level 0 is
+// the grid's level 1) holding uvw, read exactly: one texel, no filtering.
+// The size comes from the grid, not textureSize(): llvmpipe answers that
+// query with one level for a whole SIMD group, so lanes at other levels got
+// another cell and a texel's value depended on which texels were traced with
+// it.
+ivec3 lc_cell_index(vec3 uvw, float l) {
     float size = max(floor(u_grid_size / u_voxel_size + 0.5) * exp2(-(l + 1.0)), 1.0);
-    return (floor(clamp(uvw, 0.0, 0.99999) * size) + 0.5) / size;
+    return ivec3(floor(clamp(uvw, 0.0, 0.99999) * size));
 }
 
-vec4 lc_sample_aniso(int volume, vec3 uvw, float level) {
+// The travel direction `negative ? -axis : +axis` at `level` of the
+// anisotropic mips: the coordinate along `axis` moves into that direction's
+// half of the shared texture. `axis` must be a constant (sampler index).
+vec4 lc_sample_aniso(int axis, bool negative, vec3 uvw, float level) {
     float l = round(level);
-    vec3 c = lc_cell_centre(uvw, l);
-    // Constant indices into the sampler array keep every access uniform.
-    if (volume == 0) return lc_with_cell(textureLod(u_radiance_aniso[0], uvw, level), textureLod(u_radiance_aniso[0], c, l));
-    if (volume == 1) return lc_with_cell(textureLod(u_radiance_aniso[1], uvw, level), textureLod(u_radiance_aniso[1], c, l));
-    if (volume == 2) return lc_with_cell(textureLod(u_radiance_aniso[2], uvw, level), textureLod(u_radiance_aniso[2], c, l));
-    if (volume == 3) return lc_with_cell(textureLod(u_radiance_aniso[3], uvw, level), textureLod(u_radiance_aniso[3], c, l));
-    if (volume == 4) return lc_with_cell(textureLod(u_radiance_aniso[4], uvw, level), textureLod(u_radiance_aniso[4], c, l));
-    return lc_with_cell(textureLod(u_radiance_aniso[5], uvw, level), textureLod(u_radiance_aniso[5], c, l));
+    ivec3 c = lc_cell_index(uvw, l);
+    int offset = negative ? u_aniso_half + u_aniso_gap : 0;
+    c[axis] += offset >> int(l);
+    vec3 p = uvw;
+    p[axis] = (uvw[axis] * float(u_aniso_half) + float(offset)) / float(2 * u_aniso_half + u_aniso_gap);
+    return lc_with_cell(textureLod(u_radiance_aniso[axis], p, level), texelFetch(u_radiance_aniso[axis], c, int(l)));
 }
 
 // Level 0 as a cone travelling along `dir` sees it: each voxel's side facing it.
@@ -87,9 +92,9 @@ vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
     if (lod <= 0.0) return lc_sample_base(uvw, dir);
     float level = max(lod - 1.0, 0.0);
     vec3 w = dir * dir;
-    vec4 x = dir.x >= 0.0 ? lc_sample_aniso(0, uvw, level) : lc_sample_aniso(1, uvw, level);
-    vec4 y = dir.y >= 0.0 ? lc_sample_aniso(2, uvw, level) : lc_sample_aniso(3, uvw, level);
-    vec4 z = dir.z >= 0.0 ? lc_sample_aniso(4, uvw, level) : lc_sample_aniso(5, uvw, level);
+    vec4 x = lc_sample_aniso(0, dir.x < 0.0, uvw, level);
+    vec4 y = lc_sample_aniso(1, dir.y < 0.0, uvw, level);
+    vec4 z = lc_sample_aniso(2, dir.z < 0.0, uvw, level);
     // Radiance blends by dir^2. Opacity does not: each axis volume's
     // transmittance is what a ray along that axis keeps, and a ray crossing
     // a wall obliquely crosses it along every axis at once, so transmittances
