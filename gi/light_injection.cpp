@@ -7,8 +7,9 @@ namespace lc {
 AnisoLayout AnisoLayout::for_grid(const VoxelGrid& grid) {
     AnisoLayout layout;
     layout.half = std::max(grid.resolution / 2, 1);
+    layout.levels = std::max(grid.levels() - 1, 1);
     // One texel at the coarsest mip level, which is 2^(levels - 1) smaller.
-    layout.gap = 1 << (std::max(grid.levels() - 1, 1) - 1);
+    layout.gap = 1 << (layout.levels - 1);
     return layout;
 }
 
@@ -34,16 +35,15 @@ LightInjection::LightInjection(const VoxelGrid& grid)
     configure(radiance_.id(), 1);
     glTextureStorage3D(radiance_back_.id(), 1, GL_RGBA16F, r, r, r);
     configure(radiance_back_.id(), 1);
-    const int aniso_levels = std::max(grid.levels() - 1, 1);
     layout_ = AnisoLayout::for_grid(grid);
     for (int axis = 0; axis < 3; ++axis) {
         Texture& t = aniso_pairs_[axis];
         t = Texture::create(GL_TEXTURE_3D);
         int extent[3] = {layout_.half, layout_.half, layout_.half};
         extent[axis] = layout_.width();
-        glTextureStorage3D(t.id(), aniso_levels, GL_RGBA16F, extent[0], extent[1], extent[2]);
-        configure(t.id(), aniso_levels);
-        for (int level = 0; level < aniso_levels; ++level)   // the gaps stay empty
+        glTextureStorage3D(t.id(), layout_.levels, GL_RGBA16F, extent[0], extent[1], extent[2]);
+        configure(t.id(), layout_.levels);
+        for (int level = 0; level < layout_.levels; ++level)   // the gaps stay empty
             glClearTexImage(t.id(), level, GL_RGBA, GL_FLOAT, transparent);
     }
     glTextureStorage3D(empty_bounce_.id(), 1, GL_RGBA16F, 1, 1, 1);
@@ -79,8 +79,7 @@ void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, const 
 
 void LightInjection::build_mips() {
     mip_program_.use();
-    const int levels = std::max(grid_.levels() - 1, 1);
-    for (int level = 0; level < levels; ++level) {
+    for (int level = 0; level < layout_.levels; ++level) {
         const int size = grid_.resolution >> (level + 1);
         // Level 1 of the volume is built from the isotropic base; each later
         // level from the same direction's previous one.

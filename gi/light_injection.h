@@ -22,8 +22,9 @@ namespace lc {
 // so filtering across it reads zeros, as it reads the empty border at the
 // volume's edges.
 struct AnisoLayout {
-    int half = 1;   // texels per edge of one direction's volume at mip level 0 (resolution / 2)
-    int gap = 1;    // empty texels between the two directions at mip level 0
+    int half = 1;     // texels per edge of one direction's volume at mip level 0 (resolution / 2)
+    int gap = 1;      // empty texels between the two directions at mip level 0
+    int levels = 1;   // mip levels (the volume's levels 1..)
 
     static AnisoLayout for_grid(const VoxelGrid& grid);
     int width() const { return 2 * half + gap; }       // the packed axis's extent at level 0

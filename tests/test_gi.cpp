@@ -107,9 +107,8 @@ TEST_CASE("anisotropic mips: each axis texture holds +axis and -axis apart, the 
     const RadianceVolume v = b->baker->radiance();
     const AnisoLayout& layout = v.layout;
     REQUIRE(layout.half == 16);
-    const int levels = std::max(b->baker->grid().levels() - 1, 1);
-    REQUIRE(layout.gap == (1 << (levels - 1)));
-    for (int level = 0; level < levels; ++level) {
+    REQUIRE(layout.levels == b->baker->grid().levels() - 1);
+    for (int level = 0; level < layout.levels; ++level) {
         const int half = layout.half >> level, gap = layout.gap >> level, width = layout.width() >> level;
         REQUIRE(gap >= 1);
         std::vector<float> texels(static_cast<std::size_t>(width) * half * half * 4);

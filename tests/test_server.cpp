@@ -602,7 +602,8 @@ TEST_CASE("CORS headers go to allowed origins only, and /metrics says its format
     ServerFixture open;
     std::string headers;
     http_get(open.server->port(), "/status", open.pump(), 5000, "Origin: https://app.example\r\n", &headers);
-    CHECK(headers.find("ccess-control-allow-origin") == std::string::npos);
+    for (char& ch : headers) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    CHECK(headers.find("access-control-allow-origin") == std::string::npos);
 }
 
 TEST_CASE("only the server's own and allowed origins may open the WebSocket", "[server][limits]") {
