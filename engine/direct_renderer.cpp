@@ -46,6 +46,7 @@ void DirectRenderer::draw(const Camera& camera, float aspect) {
         scene_.bind();
         for (const GpuDraw& d : scene_.draws()) {
             scene_.bind_material(depth_program_, s.materials[d.material]);
+            GpuScene::cull_as_viewers_see(s.materials[d.material]);
             scene_.draw(d);
         }
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -61,6 +62,7 @@ void DirectRenderer::draw(const Camera& camera, float aspect) {
     scene_.bind();
     for (const GpuDraw& d : scene_.draws()) {
         scene_.bind_material(program_, s.materials[d.material]);
+        GpuScene::cull_as_viewers_see(s.materials[d.material]);
         scene_.draw(d);
     }
 }

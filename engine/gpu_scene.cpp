@@ -63,6 +63,16 @@ void GpuScene::draw(const GpuDraw& d) const {
                              d.base_vertex);
 }
 
+void GpuScene::cull_as_viewers_see(const Material& m) {
+    if (m.double_sided) {
+        glDisable(GL_CULL_FACE);
+    } else {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_BACK);
+        glFrontFace(GL_CCW);
+    }
+}
+
 void GpuScene::draw_all() const {
     for (const GpuDraw& d : draws_) draw(d);
 }

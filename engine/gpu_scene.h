@@ -43,6 +43,11 @@ public:
     // treated as a mask at 0.5: order-independent, and how the test scenes'
     // cut-outs (foliage, chains) use alpha.
     void bind_material(const Program& program, const Material& m) const;
+    // What a viewer sees of a material, as glTF says: a single-sided
+    // material's back faces (clockwise on screen) are culled, a double-sided
+    // one draws both. Passes that need every face (voxels, shadows, the TSG)
+    // leave culling off instead.
+    static void cull_as_viewers_see(const Material& m);
     const Scene& scene() const { return scene_; }
 
 private:

@@ -72,6 +72,8 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
         depth_program_.set("u_view_proj", vp);
         for (const GpuDraw& d : scene.draws()) {
             scene.bind_material(depth_program_, s.materials[d.material]);
+            // Texels behind a face the viewers cull are what they see.
+            GpuScene::cull_as_viewers_see(s.materials[d.material]);
             scene.draw(d);
         }
     }

@@ -194,6 +194,11 @@ set_tests_properties(browser.tls PROPERTIES TIMEOUT 300 ENVIRONMENT "EGL_PLATFOR
 cli_test(compare.cornell ok "native vs web: SSIM 0.9[7-9]"
          ${LC} compare --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare)
 cli_test(compare.help ok "--out.*--size" ${LC} compare --help)
+# From behind the back wall: its material is single-sided, so every client culls it (as glTF
+# says) and shows the room; a client drawing both faces shows the wall's back (SSIM ~0.69).
+cli_test(compare.back-faces-culled ok "native vs web: SSIM 0.9[7-9]"
+         ${LC} compare --lightmap 128 --voxels 64 --size 320x240 --look-at 0.3,1.2,-3.2,0,0.8,0
+         --out ${CLI_OUT}/compare-back-faces)
 # The three.js integration (web/three/) and its example (/examples/three/): stream behaviour in
 # Chromium, and its pictures against the native client: streamed (view and directional
 # specular) and a studio export loaded as a static lightmap (docs/three.md).
@@ -209,6 +214,9 @@ set_tests_properties(browser.nginx PROPERTIES PASS_REGULAR_EXPRESSION "all nginx
                      ENVIRONMENT "EGL_PLATFORM=surfaceless")
 cli_test(compare.three-cornell ok "native vs three.js: SSIM 0.9[5-9]"
          ${LC} compare --client three --lightmap 128 --voxels 64 --size 320x240 --out ${CLI_OUT}/compare-three)
+cli_test(compare.three-back-faces-culled ok "native vs three.js: SSIM 0.9[5-9]"
+         ${LC} compare --client three --lightmap 128 --voxels 64 --size 320x240 --look-at 0.3,1.2,-3.2,0,0.8,0
+         --out ${CLI_OUT}/compare-three-back-faces)
 cli_test(compare.three-glossy-directional ok "native vs three.js: SSIM 0.9[5-9]"
          ${LC} compare --client three --scene builtin:cornell-glossy --specular directional --lightmap 128 --voxels 64
          --size 320x240 --out ${CLI_OUT}/compare-three-directional)

@@ -158,6 +158,45 @@ TEST_CASE("direct light follows the inverse square law and emission adds", "[gl]
     CHECK(glowing.g == Approx(centre.g + 2.0f).epsilon(0.01));
 }
 
+TEST_CASE("viewers cull a single-sided material's back faces and draw both faces of a double-sided one",
+          "[gl][render]") {
+    test::gl_context();
+    // A glowing quad facing +z in front of a glowing backdrop facing +z too;
+    // the camera looks from -z at the quad's back. Emission needs no light.
+    Scene scene;
+    Material quad, backdrop;
+    quad.emissive = glm::vec3(1.0f, 0.0f, 0.0f);
+    backdrop.emissive = glm::vec3(0.0f, 0.0f, 1.0f);
+    backdrop.double_sided = true;
+    scene.materials = {quad, backdrop};
+    scene.meshes.push_back(MeshBuilder("quad", 0).quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}).build());
+    scene.meshes.push_back(MeshBuilder("backdrop", 1).quad({-4, -4, 2}, {4, -4, 2}, {4, 4, 2}, {-4, 4, 2}).build());
+    CameraChoice front, back;
+    back.look_at = std::make_pair(glm::vec3(0, 0, -3), glm::vec3(0, 0, 0));
+    front.look_at = std::make_pair(glm::vec3(0, 0, 1.5f), glm::vec3(0, 0, 0));
+    for (DepthPrepass prepass : {DepthPrepass::Off, DepthPrepass::On}) {
+        CAPTURE(static_cast<int>(prepass));
+        for (bool double_sided : {false, true}) {
+            CAPTURE(double_sided);
+            scene.materials[0].double_sided = double_sided;
+            GpuScene gpu(scene);
+            DirectRenderer renderer(gpu, {128, prepass});
+            // From its front the quad always shows.
+            const glm::vec3 seen_front = test::mean_rgb(renderer.render(choose_camera(scene, front), 32, 32), 14, 14, 18, 18);
+            CHECK(seen_front.r > 0.9f);
+            // From behind: culled (the backdrop's back shows through) unless double-sided.
+            const glm::vec3 seen_back = test::mean_rgb(renderer.render(choose_camera(scene, back), 32, 32), 14, 14, 18, 18);
+            if (double_sided) {
+                CHECK(seen_back.r > 0.9f);
+                CHECK(seen_back.b < 0.01f);
+            } else {
+                CHECK(seen_back.r < 0.01f);
+                CHECK(seen_back.b > 0.9f);   // a double-sided backdrop shows its back
+            }
+        }
+    }
+}
+
 TEST_CASE("a pass leaves the GL state as it found it", "[gl][render]") {
     test::gl_context();
     const Scene scene = load_scene("builtin:cornell");

@@ -227,6 +227,48 @@ TEST_CASE("marking: in view, only in a predicted view, and behind an occluder", 
     std::cout << "marked " << marked << " of " << b->stats.valid_texels << " valid texels\n";
 }
 
+TEST_CASE("marking sees through the back of a single-sided wall, as the viewers draw it", "[vrlm][mark]") {
+    // A one-quad wall facing +x, away from the camera at x = -3: the clients
+    // cull its back, so the floor behind it is in view, unless the wall's
+    // material is double-sided.
+    for (bool double_sided : {false, true}) {
+        CAPTURE(double_sided);
+        Scene scene;
+        Material white;
+        white.base_color = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f);
+        Material wall = white;
+        wall.double_sided = double_sided;
+        scene.materials = {white, wall};
+        scene.meshes.push_back(MeshBuilder("floor", 0).quad({-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}, 4).build());
+        scene.meshes.push_back(MeshBuilder("wall", 1).quad({0, 0, 4}, {0, 0, -4}, {0, 2.5f, -4}, {0, 2.5f, 4}).build());
+        Light sun;
+        sun.type = LightType::Directional;
+        sun.direction = glm::normalize(glm::vec3(0.3f, -1, 0.2f));
+        scene.lights = {sun};
+        BakeOptions o;
+        o.lightmap = 64;
+        o.voxels = 32;
+        auto b = test::bake_scene(scene, o);
+        const CameraPose now = pose_looking_at(0.0, {-3, 1, 0}, {0, 0.5f, 0}, glm::radians(60.0f), 1.5f);
+        FramePlan plan;
+        plan.strategy = Strategy::CameraOnly;
+        plan.mark_visible = true;
+        plan.visible_specular = true;
+        b->baker->run_frame(plan, {now});
+        const std::vector<std::uint8_t> marks = b->baker->marker().read_markmap();
+        float d0, d1;
+        const std::size_t in_front = texel_nearest(b->positions, {-1.5f, 0.0f, 0.0f}, &d0);
+        const std::size_t behind = texel_nearest(b->positions, {1.5f, 0.0f, 0.0f}, &d1);
+        REQUIRE(d0 < 0.2f);
+        REQUIRE(d1 < 0.2f);
+        CHECK((marks[in_front] & kMarkSpecular) != 0);
+        if (double_sided)
+            CHECK(marks[behind] == 0);
+        else
+            CHECK((marks[behind] & kMarkSpecular) != 0);
+    }
+}
+
 TEST_CASE("camera path with static lights keeps the full bake's diffuse", "[vrlm][correctness]") {
     BakeOptions o;
     o.lightmap = 128;

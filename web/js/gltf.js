@@ -97,9 +97,10 @@ export async function loadGltf(url) {
       image: texture ?? -1,
       alphaMask: m.alphaMode === 'MASK',
       alphaCutoff: m.alphaCutoff ?? 0.5,
+      doubleSided: m.doubleSided === true,
     };
   });
-  if (!materials.length) materials.push({ baseColor: [1, 1, 1, 1], metallic: 0, roughness: 1, emission: [0, 0, 0], image: -1, alphaMask: false, alphaCutoff: 0.5 });
+  if (!materials.length) materials.push({ baseColor: [1, 1, 1, 1], metallic: 0, roughness: 1, emission: [0, 0, 0], image: -1, alphaMask: false, alphaCutoff: 0.5, doubleSided: false });
 
   const meshes = [], lights = [], cameras = [];
   const bounds = { min: [Infinity, Infinity, Infinity], max: [-Infinity, -Infinity, -Infinity] };
@@ -126,6 +127,10 @@ export async function loadGltf(url) {
           for (let k = 0; k < 3; ++k) { bounds.min[k] = Math.min(bounds.min[k], w[k]); bounds.max[k] = Math.max(bounds.max[k], w[k]); }
           if (nrm) normals.set(dir(m, [nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]]), v * 3);
         }
+        // A mirroring transform turns the winding: swap it back so counter-clockwise stays the front
+        // face (culling of single-sided materials), as the native loader does.
+        const det = m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
+        if (det < 0) for (let t = 0; t + 2 < indices.length; t += 3) [indices[t + 1], indices[t + 2]] = [indices[t + 2], indices[t + 1]];
         if (!nrm) flatNormals(positions, indices, normals);
         meshes.push({ positions, normals, uv0, uv1: uv1 || new Float32Array(count * 2), hasLightmap: !!uv1, indices, material: Math.min(prim.material ?? 0, materials.length - 1) });
       }

@@ -298,9 +298,13 @@ export class Renderer {
       gl.uniform1f(p.loc('u_roughness'), m.roughness);
       gl.uniform3fv(p.loc('u_emission'), m.emission);
       gl.uniform1i(p.loc('u_gi'), this.gi && d.lit && this.lightmapSize > 0 ? 1 : 0);
+      // As glTF says (and the native client does): a single-sided material's back faces are culled.
+      if (m.doubleSided) gl.disable(gl.CULL_FACE);
+      else gl.enable(gl.CULL_FACE);
       gl.bindVertexArray(d.vao);
       gl.drawElements(gl.TRIANGLES, d.count, gl.UNSIGNED_INT, 0);
     }
     gl.bindVertexArray(null);
+    gl.disable(gl.CULL_FACE);
   }
 }

@@ -122,10 +122,11 @@ export class LightcastGI {
   }
 
   // Makes every MeshStandardMaterial under `root` use the streamed lightmap,
-  // shades both faces as lightcast does, and (with lights) replaces the
+  // keeps the glTF's sides (GLTFLoader culls single-sided materials' back
+  // faces, as lightcast does; doubleSided: true draws every face), and (with lights) replaces the
   // glTF's own punctual lights by gi.lights fitted to the scene. Resolves once
   // the shared GLSL is loaded (materials compile with it).
-  async apply(root, { doubleSided = true, shadows = true } = {}) {
+  async apply(root, { doubleSided = false, shadows = true } = {}) {
     const shared = await this.shared;
     let patched = 0;
     const gltfLights = [];
@@ -139,6 +140,7 @@ export class LightcastGI {
         m.lightMap = this.texture;
         m.lightMapIntensity = 1;
         if (doubleSided) m.side = 2;   // THREE.DoubleSide
+        m.shadowSide = 2;   // both faces cast shadows, as in lightcast's shadow maps (thin walls)
         patched++;
       }
     });
@@ -212,7 +214,7 @@ export class LightcastGI {
 // linear RGB = irradiance / pi, A = specular for the export's eye) with the
 // same shading as the stream. `texture`: from three's EXRLoader (or a
 // TextureLoader PNG, whose colorSpace you set to SRGBColorSpace).
-export async function applyStaticLightmap(root, texture, { serverShaders, doubleSided = true } = {}) {
+export async function applyStaticLightmap(root, texture, { serverShaders, doubleSided = false } = {}) {
   if (!serverShaders) throw new Error('applyStaticLightmap: { serverShaders } is required (a URL of lightcast\'s shaders/ folder)');
   const glsl = new GlslLibrary(serverShaders);
   const shared = (await Promise.all(SHARED_GLSL.map((p) => glsl.expand(p)))).join('\n');
@@ -232,6 +234,7 @@ export async function applyStaticLightmap(root, texture, { serverShaders, double
       m.lightMap = texture;
       m.lightMapIntensity = 1;
       if (doubleSided) m.side = 2;
+      m.shadowSide = 2;
       patched++;
     }
   });
