@@ -71,6 +71,23 @@ double max_abs_difference(const FloatImage& a, const FloatImage& b, int channels
     return worst;
 }
 
+// An 8 m floor under a sun with `wall` (material 1, or 0 with one
+// material) standing on it, baked at `lightmap` texels and 32³ voxels.
+std::unique_ptr<test::BakedScene> bake_floor_with_wall(std::vector<Material> materials, Mesh wall, int lightmap) {
+    Scene scene;
+    scene.materials = std::move(materials);
+    scene.meshes.push_back(MeshBuilder("floor", 0).quad({-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}, 4).build());
+    scene.meshes.push_back(std::move(wall));
+    Light sun;
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(glm::vec3(0.3f, -1, 0.2f));
+    scene.lights = {sun};
+    BakeOptions o;
+    o.lightmap = lightmap;
+    o.voxels = 32;
+    return test::bake_scene(scene, o);
+}
+
 }  // namespace
 
 TEST_CASE("dead reckoning on constant-velocity, turning, stopping and jittery paths", "[vrlm][prediction]") {
@@ -182,20 +199,9 @@ TEST_CASE("the scheduler follows the paper's strategies", "[vrlm][scheduler]") {
 }
 
 TEST_CASE("marking: in view, only in a predicted view, and behind an occluder", "[vrlm][mark]") {
-    Scene scene;
     Material white;
     white.base_color = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f);
-    scene.materials = {white};
-    scene.meshes.push_back(MeshBuilder("floor", 0).quad({-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}, 4).build());
-    scene.meshes.push_back(MeshBuilder("wall", 0).box({-0.1f, 0, -4}, {0.1f, 2.5f, 4}, 0.0f, false).build());
-    Light sun;
-    sun.type = LightType::Directional;
-    sun.direction = glm::normalize(glm::vec3(0.3f, -1, 0.2f));
-    scene.lights = {sun};
-    BakeOptions o;
-    o.lightmap = 128;
-    o.voxels = 32;
-    auto b = test::bake_scene(scene, o);
+    auto b = bake_floor_with_wall({white}, MeshBuilder("wall", 0).box({-0.1f, 0, -4}, {0.1f, 2.5f, 4}, 0.0f, false).build(), 128);
 
     const float fov = glm::radians(60.0f);
     const CameraPose now = pose_looking_at(0.0, {-3, 1, 0}, {0, 0.5f, 0}, fov, 1.5f);          // at the wall
@@ -233,22 +239,12 @@ TEST_CASE("marking sees through the back of a single-sided wall, as the viewers 
     // material is double-sided.
     for (bool double_sided : {false, true}) {
         CAPTURE(double_sided);
-        Scene scene;
         Material white;
         white.base_color = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f);
         Material wall = white;
         wall.double_sided = double_sided;
-        scene.materials = {white, wall};
-        scene.meshes.push_back(MeshBuilder("floor", 0).quad({-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}, 4).build());
-        scene.meshes.push_back(MeshBuilder("wall", 1).quad({0, 0, 4}, {0, 0, -4}, {0, 2.5f, -4}, {0, 2.5f, 4}).build());
-        Light sun;
-        sun.type = LightType::Directional;
-        sun.direction = glm::normalize(glm::vec3(0.3f, -1, 0.2f));
-        scene.lights = {sun};
-        BakeOptions o;
-        o.lightmap = 64;
-        o.voxels = 32;
-        auto b = test::bake_scene(scene, o);
+        auto b = bake_floor_with_wall({white, wall},
+                                      MeshBuilder("wall", 1).quad({0, 0, 4}, {0, 0, -4}, {0, 2.5f, -4}, {0, 2.5f, 4}).build(), 64);
         const CameraPose now = pose_looking_at(0.0, {-3, 1, 0}, {0, 0.5f, 0}, glm::radians(60.0f), 1.5f);
         FramePlan plan;
         plan.strategy = Strategy::CameraOnly;
