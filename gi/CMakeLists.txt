@@ -5,6 +5,7 @@ add_library(lc_gi STATIC
   light_injection.cpp
   cone_tracer.cpp
   dilation.cpp
+  direction_smoothing.cpp
   bounce.cpp
   dead_reckoning.cpp
   update_scheduler.cpp

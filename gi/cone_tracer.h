@@ -43,8 +43,9 @@ enum ConeParts : int { kDiffuse = 1, kSpecular = 2 };
 
 // What the lightmap's A holds (docs/gi.md): View = the specular luminance
 // for one eye (the paper; the server traces it per client); Directional =
-// view-independent, A the mean incident luminance plus a gradient texture,
-// computed with the diffuse part, evaluated by every client for its own eye.
+// view-independent: a gradient texture of the incident luminance relative to
+// RGB's luminance (which A repeats), computed with the diffuse part,
+// evaluated by every client for its own eye.
 enum class SpecularMode { View, Directional };
 const char* to_string(SpecularMode mode);
 SpecularMode parse_specular_mode(const std::string& text);   // "view" | "directional"; throws std::invalid_argument

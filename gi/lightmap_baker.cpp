@@ -28,13 +28,19 @@ LightmapBaker::LightmapBaker(const GpuScene& scene, const LightSet& lights, cons
       tracer_(options.lightmap, grid_),
       bounce_(grid_),
       dilation_(options.lightmap),
+      direction_smoothing_(options.lightmap),
       marker_(options.lightmap, options.marker),
       lightmap_(sampled_lightmap_texture(options.lightmap)),
       stale_(Texture::create(GL_TEXTURE_2D)),
       previous_bounce_input_(Texture::create(GL_TEXTURE_2D)) {
     if (options.bounces < 1 || options.bounces > 16) throw std::invalid_argument("bounces must be in [1, 16]");
     glTextureStorage2D(previous_bounce_input_.id(), 1, GL_RGBA16F, options.lightmap, options.lightmap);
-    if (options.specular == SpecularMode::Directional) direction_ = sampled_lightmap_texture(options.lightmap);
+    if (options.specular == SpecularMode::Directional) {
+        direction_ = sampled_lightmap_texture(options.lightmap);
+        traced_direction_ = sampled_lightmap_texture(options.lightmap);
+    }
+    if (options.direction_smoothing < 0 || options.direction_smoothing > 8)
+        throw std::invalid_argument("direction smoothing must be in [0, 8] texels");
     glTextureStorage2D(stale_.id(), 1, GL_R8UI, options.lightmap, options.lightmap);
     const GLuint one = 1;
     glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);
@@ -56,7 +62,7 @@ void LightmapBaker::inject(StageTimer* timer) {
 void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer) {
     // Directional specular comes with the diffuse cones; View mode traces A
     // for the eye in a pass of its own.
-    const GLuint direction = directional() ? direction_.id() : 0;
+    const GLuint direction = directional() ? traced_direction_.id() : 0;
     tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kDiffuse, camera_position,
                 options_.cones, timer, "diffuse", direction);
     // Bounces splat the whole lightmap into the voxels: only when every texel
@@ -70,7 +76,10 @@ void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texe
         tracer_.run(tsg_, injection_.radiance(), area_lights_, lightmap_.id(), stale_.id(), kSpecular, camera_position,
                     options_.cones, timer, "specular");
     dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, timer);
-    if (direction) dilation_.run(tsg_, tracer_.buried(), direction, options_.dilate, timer, "dilate_direction");
+    if (direction) {
+        direction_smoothing_.run(tsg_, tracer_.buried(), direction, direction_.id(), options_.direction_smoothing, timer);
+        dilation_.run(tsg_, tracer_.buried(), direction_.id(), options_.dilate, timer, "dilate_direction");
+    }
 }
 
 BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float)>& progress) {

@@ -13,6 +13,7 @@
 #include "gi/bounce.h"
 #include "gi/cone_tracer.h"
 #include "gi/dilation.h"
+#include "gi/direction_smoothing.h"
 #include "gi/light_injection.h"
 #include "gi/texel_gbuffer.h"
 #include "gi/update_scheduler.h"
@@ -36,6 +37,7 @@ struct BakeOptions {
     MarkerOptions marker;
     glm::vec3 camera_position{0.0f};   // view point for the specular part (A) of bake() in View mode
     SpecularMode specular = SpecularMode::View;   // Directional: A and direction() for every eye
+    int direction_smoothing = 1;  // Directional: the gradient's mean over this many texels around each, on its surface
 };
 
 struct BakeStats {
@@ -114,8 +116,10 @@ private:
     ConeTracer tracer_;
     BounceSplat bounce_;
     Dilation dilation_;
+    DirectionSmoothing direction_smoothing_;
     VrlmMarker marker_;
     Texture lightmap_, stale_, direction_;
+    Texture traced_direction_;   // Directional: u as the cones give it, before smoothing
     bool geometry_ready_ = false;
     // Since the last injection of direct light: bounces splatted, the
     // reflected luminance of each splatted lightmap, the last one splatted.

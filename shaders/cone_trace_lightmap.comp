@@ -2,9 +2,10 @@
 // diffuse irradiance / pi (u_parts bit 1: the cones plus the analytic light
 // of the emissive surfaces, gi/area_light.glsl), A the specular luminance along the
 // reflected view vector of u_camera_position (bit 2). With u_directional the
-// specular part is view-independent and comes with the diffuse one: A = the
-// cones' mean incident luminance, u_direction.xyz = its gradient (docs/gi.md,
-// directional specular), and bit 2 is never asked for. Texels whose cones all
+// specular part is view-independent and comes with the diffuse one:
+// u_direction.xyz = the gradient of the incident luminance, relative to the
+// luminance of RGB, which A repeats (docs/gi.md, directional specular; the
+// stream does not carry A), and bit 2 is never asked for. Texels whose cones all
 // start inside geometry are flagged as buried (behind a wall or under an
 // object) so dilation replaces them.
 #include "common/brdf.glsl"
@@ -44,7 +45,7 @@ void main() {
         vec4 directional;
         value.rgb = lc_trace_diffuse_directional(p, n, buried, directional) + lc_area_irradiance(p, n) / LC_PI;
         if (u_directional == 1) {
-            value.a = directional.w;
+            value.a = lc_luminance(value.rgb);
             vec3 u = any(isnan(directional.xyz)) ? vec3(0.0) : clamp(directional.xyz, vec3(-LC_DIRECTION_RANGE), vec3(LC_DIRECTION_RANGE));
             imageStore(u_direction, t, vec4(u, 1.0));
         }

@@ -82,7 +82,7 @@ void main() {
     gi.rgb += lc_area_irradiance(v_world, n) / LC_PI;   // what the lightmap adds per texel
 #endif
 #if LC_GI_MODE == 3
-    vec3 indirect = lc_indirect_directional(base.rgb, u_metallic, u_roughness, n, v, gi,
+    vec3 indirect = lc_indirect_directional(base.rgb, u_metallic, u_roughness, n, v, gi.rgb,
                                             texture(u_lightmap_direction, v_uv1).xyz);
 #else
     vec3 indirect = lc_indirect(base.rgb, u_metallic, n, v, gi);

@@ -20,6 +20,8 @@ layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
 layout(binding = 6) uniform sampler2D u_tsg_normal;
 layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
 
+#include "gi/same_surface.glsl"
+
 uniform int u_resolution;
 uniform int u_filter_radius;    // texels; 0: each texel its own paths only
 uniform float u_filter_sigmas;  // neighbours whose mean differs by more standard errors count less
@@ -31,18 +33,8 @@ float lc_mean_se2(vec4 sum, vec4 mom) { return lc_refine_variance(sum, mom) / su
 vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
     vec4 pooled = sum;
     if (u_filter_radius <= 0 || sum.w < 2.0) return pooled;
-    vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
-    vec3 nrm = texelFetch(u_tsg_normal, t, 0).xyz;
-    // The world size of one texel here: the nearest valid 4-neighbour on the same surface.
-    float h = 1e30;
-    for (int k = 0; k < 4; ++k) {
-        ivec2 o = ivec2(k == 0 ? 1 : k == 1 ? -1 : 0, k == 2 ? 1 : k == 3 ? -1 : 0);
-        ivec2 q = t + o;
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(u_resolution)))) continue;
-        vec4 pq = texelFetch(u_tsg_position, q, 0);
-        if (pq.w > 0.0 && dot(texelFetch(u_tsg_normal, q, 0).xyz, nrm) > 0.95) h = min(h, length(pq.xyz - p));
-    }
-    if (h >= 1e29 || h <= 0.0) return pooled;
+    float h = lc_texel_world_size(t, u_resolution);
+    if (h <= 0.0) return pooled;
     float mean = mom.x / sum.w;
     float se2 = lc_mean_se2(sum, mom);
     for (int dy = -u_filter_radius; dy <= u_filter_radius; ++dy)
@@ -54,10 +46,7 @@ vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
             vec4 sj = lc_sum[j];
             vec4 mj = lc_moments[j];
             if (sj.w < 2.0 || lc_refine_buried(sj, mj)) continue;
-            vec3 d = texelFetch(u_tsg_position, q, 0).xyz - p;
-            float atlas = length(vec2(dx, dy));
-            if (length(d) > 1.5 * atlas * h || abs(dot(d, nrm)) > 0.25 * atlas * h) continue;
-            if (dot(texelFetch(u_tsg_normal, q, 0).xyz, nrm) < 0.9) continue;
+            if (!lc_same_surface(t, ivec2(dx, dy), h)) continue;
             float diff = mj.x / sj.w - mean;
             float z2 = diff * diff / (u_filter_sigmas * u_filter_sigmas * (se2 + lc_mean_se2(sj, mj)));
             float w = exp(-0.5 * z2);

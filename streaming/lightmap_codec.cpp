@@ -79,6 +79,9 @@ int checked_lightmap_size(int n, const ToneCurve& curve) {
     return n;
 }
 
+// BT.709, as the shaders' lc_luminance: directional_l1's A.
+float luminance(float r, float g, float b) { return 0.2126f * r + 0.7152f * g + 0.0722f * b; }
+
 std::uint8_t clamp_byte(double v) {
     return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
 }
@@ -123,7 +126,7 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, cons
     };
     ByteImage frame;
     frame.width = 2 * n;
-    frame.height = direction ? 2 * n : n;
+    frame.height = n;
     frame.rgba.resize(std::size_t(frame.width) * frame.height * 4);
     for (int y = 0; y < n; ++y) {
         std::uint8_t* row = &frame.rgba[std::size_t(y) * frame.width * 4];
@@ -135,23 +138,14 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, cons
             l[1] = code(t[1]);
             l[2] = code(t[2]);
             l[3] = 255;
-            r[0] = r[1] = r[2] = code(t[3]);
-            r[3] = 255;
-        }
-    }
-    // directional_l1: the gradient u below the RGB half, the quarter beside it
-    // a constant grey (costs next to nothing; free for a later layout).
-    for (int y = 0; direction && y < n; ++y) {
-        std::uint8_t* row = &frame.rgba[std::size_t(n + y) * frame.width * 4];
-        for (int x = 0; x < n; ++x) {
-            const float* u = direction->at(x, y);
-            std::uint8_t* l = row + std::size_t(x) * 4;
-            std::uint8_t* r = row + std::size_t(n + x) * 4;
-            l[0] = direction_code(u[0]);
-            l[1] = direction_code(u[1]);
-            l[2] = direction_code(u[2]);
-            l[3] = 255;
-            r[0] = r[1] = r[2] = kDirectionZeroCode;
+            if (direction) {
+                // directional_l1: the gradient u in place of A (the clients
+                // take the luminance of RGB instead).
+                const float* u = direction->at(x, y);
+                for (int c = 0; c < 3; ++c) r[c] = direction_code(u[c]);
+            } else {
+                r[0] = r[1] = r[2] = code(t[3]);
+            }
             r[3] = 255;
         }
     }
@@ -161,10 +155,9 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, cons
 FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve,
                            FloatImage* direction) {
     curve.validate();
-    const bool directional = frame_width == frame_height;
-    if ((frame_width != 2 * frame_height && !directional) || frame_width % 2 != 0)
+    if (frame_width != 2 * frame_height || frame_width % 2 != 0)
         throw std::runtime_error("lightmap codec: frame " + std::to_string(frame_width) + "x" +
-                                 std::to_string(frame_height) + " is neither 2N x N nor 2N x 2N");
+                                 std::to_string(frame_height) + " is not 2N x N");
     const int n = frame_width / 2;
     check_size(n, "frame height");
     float lut[256];
@@ -172,6 +165,10 @@ FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_
     FloatImage out;
     out.width = out.height = n;
     out.rgba.resize(std::size_t(n) * n * 4);
+    if (direction) {
+        direction->width = direction->height = n;
+        direction->rgba.assign(std::size_t(n) * n * 4, 0.0f);
+    }
     for (int y = 0; y < n; ++y) {
         const std::uint8_t* row = rgba + std::size_t(y) * frame_width * 4;
         for (int x = 0; x < n; ++x) {
@@ -181,21 +178,13 @@ FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_
             t[0] = lut[l[0]];
             t[1] = lut[l[1]];
             t[2] = lut[l[2]];
-            t[3] = lut[r[1]];
-        }
-    }
-    if (direction) {
-        *direction = FloatImage{};
-        if (directional) {
-            direction->width = direction->height = n;
-            direction->rgba.resize(std::size_t(n) * n * 4);
-            for (int y = 0; y < n; ++y) {
-                const std::uint8_t* row = rgba + std::size_t(n + y) * frame_width * 4;
-                for (int x = 0; x < n; ++x) {
-                    float* u = direction->at(x, y);
-                    for (int c = 0; c < 3; ++c) u[c] = direction_value(row[std::size_t(x) * 4 + c]);
-                    u[3] = 1.0f;
-                }
+            if (direction) {
+                t[3] = luminance(t[0], t[1], t[2]);
+                float* u = direction->at(x, y);
+                for (int c = 0; c < 3; ++c) u[c] = direction_value(r[c]);
+                u[3] = 1.0f;
+            } else {
+                t[3] = lut[r[1]];
             }
         }
     }
@@ -427,7 +416,7 @@ LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options,
     : size_(checked_lightmap_size(lightmap_size, curve)),
       curve_(curve),
       layout_(layout),
-      encoder_(2 * lightmap_size, layout == FrameLayout::DirectionalL1 ? 2 * lightmap_size : lightmap_size, options) {}
+      encoder_(2 * lightmap_size, lightmap_size, options) {}
 
 LightmapEncoder::~LightmapEncoder() = default;
 

@@ -53,9 +53,9 @@ struct Yuv420 {
 
 // How the lightmap fills the video frame (docs/codec.md):
 //   RgbLeftAlphaRight ("rgb_left_alpha_right"): 2N x N, RGB | A;
-//   DirectionalL1 ("directional_l1"): 2N x 2N, RGB | A on top, the gradient u
-//     of directional specular (gi/cone_tracer.h SpecularMode) below the RGB,
-//     a constant grey quarter beside it.
+//   DirectionalL1 ("directional_l1"): 2N x N, RGB | u, the gradient of
+//     directional specular (gi/cone_tracer.h SpecularMode) in place of A,
+//     which the clients take as the luminance of RGB.
 enum class FrameLayout { RgbLeftAlphaRight, DirectionalL1 };
 const char* to_string(FrameLayout layout);
 
@@ -71,15 +71,15 @@ float direction_value(std::uint8_t code);
 // Texel (x, y) of the lightmap -> frame pixel (x, y) = curve(R, G, B) and
 // frame pixel (N + x, y) = (curve(A), curve(A), curve(A)). Each channel is
 // round(255 * curve(value)). The frame's alpha is 255. With `direction`
-// (N x N, xyz = u) the frame is 2N x 2N (directional_l1): pixel (x, N + y) =
-// direction_code(u.xyz) of texel (x, y), pixels (N + x, N + y) grey 128.
+// (N x N, xyz = u) the layout is directional_l1: pixel (N + x, y) =
+// direction_code(u.xyz) of texel (x, y) instead (A is not sent).
 // Throws std::runtime_error for a non-square, odd or out-of-range lightmap.
 ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, const FloatImage* direction = nullptr);
 // Inverse of pack_lightmap: RGB from the left half, A from the right half's
 // G (the luma-heaviest channel, so the one least touched by chroma error).
-// rgba: frame_width x frame_height pixels, 4 bytes each (alpha ignored). A
-// 2N x 2N frame is directional_l1: its u goes to `direction` (when given;
-// a 2N x N frame leaves it empty).
+// rgba: frame_width x frame_height pixels, 4 bytes each (alpha ignored).
+// With `direction` the frame is read as directional_l1: u from the right
+// half into `direction`, and A = the luminance of RGB (what the clients use).
 FloatImage unpack_lightmap(const std::uint8_t* rgba, int frame_width, int frame_height, const ToneCurve& curve,
                            FloatImage* direction = nullptr);
 inline FloatImage unpack_lightmap(const ByteImage& frame, const ToneCurve& curve, FloatImage* direction = nullptr) {

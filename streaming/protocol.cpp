@@ -322,10 +322,8 @@ Hello parse_hello(const Fields& f) {
     const bool directional = h.frame_layout == kLayoutDirectional;
     if (h.frame_layout != kLayoutView && !directional)
         fail(f.name("frame_layout"), std::string("expected ") + kLayoutView + " or " + kLayoutDirectional);
-    if (h.frame_width != 2 * h.lightmap_size || h.frame_height != (directional ? 2 : 1) * h.lightmap_size) {
-        fail("hello.frame_width", directional ? "expected frame 2N x 2N for lightmap_size N (directional_l1)"
-                                              : "expected frame 2N x N for lightmap_size N");
-    }
+    if (h.frame_width != 2 * h.lightmap_size || h.frame_height != h.lightmap_size)
+        fail("hello.frame_width", "expected frame 2N x N for lightmap_size N");
     h.codec = f.string("codec");
     if (h.codec.empty()) fail(f.name("codec"), "expected a non-empty string");
     h.tone_curve = f.opt_object("tone_curve");
@@ -433,7 +431,7 @@ Hello make_hello(std::uint32_t n, bool directional) {
     Hello h;
     h.lightmap_size = n;
     h.frame_width = 2 * n;
-    h.frame_height = directional ? 2 * n : n;
+    h.frame_height = n;
     h.frame_layout = directional ? kLayoutDirectional : kLayoutView;
     h.scene_url = "/scene/scene.gltf";
     h.codec = "avc1.640028";

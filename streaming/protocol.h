@@ -90,7 +90,7 @@ struct Hello {
     std::string scene_url;                        // relative HTTP path of the atlased glTF, starts with '/'
     std::uint32_t lightmap_size = 0;              // N (square lightmap), 1..16384
     std::uint32_t frame_width = 0;                // 2N
-    std::uint32_t frame_height = 0;               // N (2N for directional_l1)
+    std::uint32_t frame_height = 0;               // N
     std::string frame_layout = kLayoutView;       // kLayoutView or kLayoutDirectional
     std::string codec;                            // RFC 6381 codec string, e.g. "avc1.640028"
     nlohmann::json tone_curve = nlohmann::json::object();  // open object with a string "type"

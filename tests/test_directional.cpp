@@ -1,6 +1,6 @@
 // Directional specular (SpecularMode::Directional, docs/gi.md): the
-// view-independent A and gradient u the diffuse cones give every texel, and
-// the scheduler that no longer needs the eye.
+// view-independent gradient u the diffuse cones give every texel (anchored at
+// the luminance of RGB), and the scheduler that no longer needs the eye.
 #include "engine/scene_loader.h"
 #include "gi/cone_tracer.h"
 #include "gi/update_scheduler.h"
@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 #include <cmath>
 #include <iostream>
@@ -19,8 +20,8 @@ using namespace lc;
 namespace {
 
 // The shader's fit (shaders/gi/cone_trace.glsl) on given cone luminances:
-// u, and the intercept at n/2 into `at_half`.
-glm::vec3 fit_gradient(const std::vector<glm::vec4>& cones, const std::vector<float>& y, float* at_half) {
+// u, and the value at the anchor 2n/3 into `at_anchor`.
+glm::vec3 fit_gradient(const std::vector<glm::vec4>& cones, const std::vector<float>& y, float* at_anchor) {
     float solid = 0, lum = 0;
     glm::vec3 lum_dir(0.0f), dir_sum(0.0f);
     for (std::size_t i = 0; i < cones.size(); ++i) {
@@ -32,8 +33,20 @@ glm::vec3 fit_gradient(const std::vector<glm::vec4>& cones, const std::vector<fl
     }
     const float mean = lum / solid;
     const glm::vec3 gradient = directional_fit_matrix(cones) * ((lum_dir - mean * dir_sum) / solid);
-    *at_half = std::max(mean - glm::dot(gradient, dir_sum / solid), 0.25f * mean);
-    return gradient / *at_half;
+    *at_anchor = std::max(mean + glm::dot(gradient, glm::vec3(0, 0, 1.0f / 6.0f) - dir_sum / solid), 0.25f * mean);
+    return gradient / *at_anchor;
+}
+
+// The diffuse part's estimate from the same cone luminances: cosine-weighted
+// (shaders/gi/cone_trace.glsl), i.e. the luminance of the lightmap's RGB.
+float diffuse_estimate(const std::vector<glm::vec4>& cones, const std::vector<float>& y) {
+    float sum = 0, weight = 0;
+    for (std::size_t i = 0; i < cones.size(); ++i) {
+        const float w = cones[i].w * std::max(cones[i].z, 0.0f);
+        sum += w * y[i];
+        weight += w;
+    }
+    return sum / weight;
 }
 
 BakeOptions directional_options(int lightmap, int voxels) {
@@ -50,14 +63,18 @@ TEST_CASE("the directional fit recovers a linear luminance field from the cone s
         const glm::vec3 u(0.4f, -0.7f, 0.3f);
         const float mean_y = 2.0f;
         std::vector<float> y;
-        // A field linear in the direction, Y(w) = mean (1 + u.(w - n/2)),
+        // A field linear in the direction, Y(w) = Y (1 + u.(w - 2n/3)),
         // sampled exactly at the cones: the fit gives u back (up to the ridge).
-        for (const glm::vec4& c : cones) y.push_back(mean_y * (1.0f + glm::dot(u, glm::vec3(c) - glm::vec3(0, 0, 0.5f))));
+        for (const glm::vec4& c : cones) y.push_back(mean_y * (1.0f + glm::dot(u, glm::vec3(c) - glm::vec3(0, 0, 2.0f / 3.0f))));
         float fitted_y = 0;
         const glm::vec3 g = fit_gradient(cones, y, &fitted_y);
         INFO(count << " cones: fitted u = " << g.x << ", " << g.y << ", " << g.z << ", Y " << fitted_y);
         CHECK(glm::length(g - u) < 0.02f * glm::length(u));
         CHECK(fitted_y == Approx(mean_y).epsilon(0.01));
+        // The clients anchor the model at the luminance of RGB instead of the
+        // fit's own value: the diffuse cones' cosine-weighted mean of a linear
+        // field is its value at their mean direction, about 2n/3.
+        CHECK(diffuse_estimate(cones, y) == Approx(mean_y).epsilon(0.03));
         // A uniform field has no gradient.
         const glm::vec3 flat = fit_gradient(cones, std::vector<float>(cones.size(), 3.0f), &fitted_y);
         CHECK(glm::length(flat) < 1e-5f);
@@ -98,13 +115,15 @@ TEST_CASE("without the eye the scheduler never marks specular; a camera move com
 }
 
 // A closed box whose walls all emit the same radiance and reflect nothing:
-// every direction sees that radiance, so the mean incident luminance is it
-// and the gradient vanishes (emission through the voxels: no area lights).
-TEST_CASE("furnace: uniform incident light gives A = its luminance and no gradient", "[directional][gi]") {
+// every direction sees that radiance, so the anchor (the luminance of RGB,
+// which A repeats) is it and the gradient vanishes (emission through the
+// voxels: no area lights).
+TEST_CASE("furnace: uniform incident light gives the anchor = its luminance and no gradient", "[directional][gi]") {
     const glm::vec3 le(0.5f, 0.5f, 0.5f);
     BakeOptions o = directional_options(32, 32);
     o.area_lights = 0;
     o.bounces = 1;
+    o.direction_smoothing = 0;   // the cones' own fit (smoothing would pull in the corners' texels)
     auto b = test::bake_scene(test::furnace_box(0.0f, le), o);
     const FloatImage dir = b->baker->read_texture(b->baker->direction());
     const FloatImage normals = test::read_texture(b->baker->tsg().normal(), 32);
@@ -156,4 +175,79 @@ TEST_CASE("Cornell box: the diffuse part is the view mode's, and the gradient po
     REQUIRE(back_low > 20);
     std::cout << "lower back wall: u points down at " << points_down << " of " << back_low << " texels\n";
     CHECK(points_down > 0.9 * back_low);
+}
+
+// The smoothing (shaders/direction_smooth.comp) against the cones' own u from
+// a bake without it: a texel gets a mean of its 3x3 window's u on its own
+// surface (within their range); where the window reaches another surface
+// (a wall beside the floor in the atlas, a block's side) that surface does
+// not count; and the texel-to-texel jumps shrink.
+TEST_CASE("directional smoothing: a mean over the texel's own surface, never across surfaces", "[directional][gi]") {
+    const int n = 64;
+    BakeOptions raw_options = directional_options(n, 32), smooth_options = raw_options;
+    raw_options.direction_smoothing = 0;
+    smooth_options.direction_smoothing = 1;
+    auto raw = test::bake_scene(load_scene("builtin:cornell"), raw_options);
+    auto smooth = test::bake_scene(load_scene("builtin:cornell"), smooth_options);
+    CHECK(raw->lightmap.rgba == smooth->lightmap.rgba);   // RGB and A do not depend on it
+    const FloatImage u_raw = raw->baker->read_texture(raw->baker->direction());
+    const FloatImage u_smooth = smooth->baker->read_texture(smooth->baker->direction());
+    const FloatImage normals = test::read_texture(raw->baker->tsg().normal(), n);
+    const FloatImage buried = test::read_texture(raw->baker->buried(), n);
+    auto usable = [&](int x, int y) {
+        const std::size_t i = (std::size_t(y) * n + x) * 4;
+        return raw->positions.rgba[i + 3] > 0.0f && buried.rgba[i] < 0.5f;
+    };
+    auto normal = [&](int x, int y) { return glm::normalize(glm::make_vec3(normals.at(x, y))); };
+    std::size_t interior = 0, bordering = 0, nearer_own = 0;
+    double jumps_raw = 0, jumps_smooth = 0;
+    for (int y = 1; y + 1 < n; ++y)
+        for (int x = 1; x + 1 < n; ++x) {
+            if (!usable(x, y)) continue;
+            const glm::vec3 nt = normal(x, y);
+            glm::vec3 own_mean(0.0f), all_mean(0.0f), lo(1e9f), hi(-1e9f);
+            int own = 0, other = 0, between = 0;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    if (!usable(x + dx, y + dy)) continue;
+                    const glm::vec3 u = glm::make_vec3(u_raw.at(x + dx, y + dy));
+                    const float d = glm::dot(nt, normal(x + dx, y + dy));
+                    all_mean += u;
+                    if (d > 0.999f) {
+                        own_mean += u;
+                        lo = glm::min(lo, u);
+                        hi = glm::max(hi, u);
+                        ++own;
+                    } else if (d < 0.5f) {
+                        ++other;
+                    } else {
+                        ++between;
+                    }
+                }
+            if (between > 0) continue;   // a curved patch: the rule in between is the shader's
+            own_mean /= float(own);
+            all_mean /= float(own + other);
+            const glm::vec3 got = glm::make_vec3(u_smooth.at(x, y));
+            INFO("texel " << x << "," << y << ": " << own << " on its surface, " << other << " on another");
+            // Half floats: about 1e-3 relative, on |u| up to 4.
+            const glm::vec3 tol(0.01f + 2e-3f * glm::length(hi));
+            CHECK(glm::all(glm::greaterThanEqual(got, lo - tol)));
+            CHECK(glm::all(glm::lessThanEqual(got, hi + tol)));
+            if (other > 0 && glm::length(all_mean - own_mean) > 0.2f) {
+                ++bordering;
+                nearer_own += glm::length(got - own_mean) < glm::length(got - all_mean);
+            }
+            if (own == 9) {
+                ++interior;
+                jumps_raw += glm::length(glm::make_vec3(u_raw.at(x + 1, y)) - glm::make_vec3(u_raw.at(x, y)));
+                jumps_smooth += glm::length(glm::make_vec3(u_smooth.at(x + 1, y)) - got);
+            }
+        }
+    std::cout << "smoothing: " << interior << " interior texels; mean jump to the right neighbour " << jumps_raw / interior
+              << " -> " << jumps_smooth / interior << "; nearer the own surface's mean at " << nearer_own << " of "
+              << bordering << " texels next to another surface\n";
+    REQUIRE(interior > 500);
+    REQUIRE(bordering > 10);
+    CHECK(nearer_own == bordering);
+    CHECK(jumps_smooth < 0.7 * jumps_raw);
 }

@@ -310,7 +310,7 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
     expect_hello(b, f);
     CHECK(hello.frame_layout == proto::kLayoutDirectional);
     CHECK(hello.frame_width == 2 * hello.lightmap_size);
-    CHECK(hello.frame_height == 2 * hello.lightmap_size);
+    CHECK(hello.frame_height == hello.lightmap_size);   // RGB | u: the same size as the view layout
     a.send_text(camera_json(0.1, {-0.8f, 1.2f, 3.0f}));
     b.send_text(camera_json(0.1, {0.8f, 0.4f, 3.0f}));
     // Both decode until the stream falls quiet (the fill ends).
@@ -321,17 +321,30 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
     REQUIRE(last_a.height == int(hello.frame_height));
     CHECK(psnr(last_a, last_b) == 99.0);   // one broadcast stream: bit-identical pictures
     // What they decoded is the lightmap and its gradient within codec loss:
-    // the top half as in the 2N x N layout, the gradient at the atlas' texels
+    // the RGB half as in the view layout, the gradient at the atlas' texels
     // within a few of its 8-bit steps (4:2:0 chroma carries two of its axes).
     const FloatImage sent_direction = f.server->direction();
     const ByteImage expected = pack_lightmap(f.server->lightmap(), f.server->options().curve, &sent_direction);
-    auto top_half = [](const ByteImage& img) {
-        return ByteImage{img.width, img.height / 2,
-                         std::vector<std::uint8_t>(img.rgba.begin(), img.rgba.begin() + img.rgba.size() / 2)};
+    auto left_half = [](const ByteImage& img) {
+        ByteImage half{img.width / 2, img.height, {}};
+        for (int y = 0; y < img.height; ++y) {
+            const auto row = img.rgba.begin() + std::ptrdiff_t(y) * img.width * 4;
+            half.rgba.insert(half.rgba.end(), row, row + std::ptrdiff_t(half.width) * 4);
+        }
+        return half;
     };
-    const double p = psnr(top_half(last_a), top_half(expected));
+    const double p = psnr(left_half(last_a), left_half(expected));
     FloatImage direction;
-    unpack_lightmap(last_a, f.server->options().curve, &direction);
+    const FloatImage decoded = unpack_lightmap(last_a, f.server->options().curve, &direction);
+    // A is not sent: the decoded A is the luminance of the decoded RGB, which
+    // is what the server's own A holds (the clients anchor the model there).
+    for (std::size_t i = 0; i < decoded.rgba.size(); i += 4)
+        REQUIRE(decoded.rgba[i + 3] == Approx(0.2126f * decoded.rgba[i] + 0.7152f * decoded.rgba[i + 1] +
+                                              0.0722f * decoded.rgba[i + 2]).margin(1e-6));
+    const FloatImage served = f.server->lightmap();
+    for (std::size_t i = 0; i < served.rgba.size(); i += 4)
+        REQUIRE(served.rgba[i + 3] == Approx(0.2126f * served.rgba[i] + 0.7152f * served.rgba[i + 1] +
+                                             0.0722f * served.rgba[i + 2]).epsilon(2e-3).margin(1e-6));
     REQUIRE(direction.width == int(hello.lightmap_size));
     const int n = int(hello.lightmap_size);
     std::vector<float> pos(std::size_t(n) * n * 4);
@@ -354,7 +367,7 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
         ++texels;
     }
     const double step = kDirectionRange / 127.0, per = 1.0 / (3.0 * texels);
-    std::cout << "directional stream: " << frames_a << " frames; PSNR of the top half " << p << " dB; gradient: mean |u| "
+    std::cout << "directional stream: " << frames_a << " frames; PSNR of the RGB half " << p << " dB; gradient: mean |u| "
               << size * per << ", decoded within " << err * per << " (4:2:0 alone " << err_420 * per << ")\n";
     CHECK(p > 30.0);
     CHECK(err < 0.5 * size);
@@ -388,8 +401,8 @@ TEST_CASE("a lightmap too large for one H.264 frame is refused before the bake, 
             o.bake.specular = mode;
         });
     };
-    CHECK_THROWS_WITH(make(2048, SpecularMode::Directional),
-                      Catch::Contains("4096x4096") && Catch::Contains("at most 1536 with directional specular"));
+    // Both layouts are 2N x N.
+    CHECK_THROWS_WITH(make(4096, SpecularMode::Directional), Catch::Contains("8192x4096") && Catch::Contains("at most 2048"));
     CHECK_THROWS_WITH(make(4096, SpecularMode::View), Catch::Contains("8192x4096"));
 }
 

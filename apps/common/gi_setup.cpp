@@ -27,10 +27,14 @@ void add_gi_options(ArgParser& args) {
                 "8")
         .option("--specular", "view|directional",
                 "the lightmap's specular part: view = A is the luminance along one eye's reflected\n"
-                "direction (the paper; serve traces it per client); directional = view-independent, A is\n"
-                "the mean incident luminance plus its gradient, each client evaluates it for its own eye\n"
+                "direction (the paper; serve traces it per client); directional = view-independent: the\n"
+                "gradient of the incident luminance beside RGB, each client evaluates it for its own eye\n"
                 "(one stream for every viewer, camera moves cost nothing)",
-                kDefaultSpecular);
+                kDefaultSpecular)
+        .option("--direction-smoothing", "R",
+                "--specular directional: the gradient is averaged over the texels within R of each on the same\n"
+                "surface (0 = each texel its own cones; fewer stream bytes and less speckle, see docs/gi.md)",
+                "1");
 }
 
 BakeOptions bake_options_from_args(const ArgParser& args) {
@@ -54,6 +58,7 @@ BakeOptions bake_options_from_args(const ArgParser& args) {
     } catch (const std::invalid_argument& e) {
         throw UsageError(std::string("--specular: ") + e.what());
     }
+    o.direction_smoothing = parse_int("--direction-smoothing", args.require("--direction-smoothing"), 0, 8);
     return o;
 }
 

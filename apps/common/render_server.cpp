@@ -79,11 +79,10 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     // The video frame must fit an H.264 level: say so before the (long) first bake.
     const int n = options_.bake.lightmap;
     try {
-        h264_level_for(2 * n, directional() ? 2 * n : n, options_.codec.fps);
+        h264_level_for(2 * n, n, options_.codec.fps);
     } catch (const std::exception& e) {
-        throw std::runtime_error(cat("--lightmap ", n, directional() ? " with --specular directional" : "", " streams ", 2 * n,
-                                     "x", directional() ? 2 * n : n, " frames: ", e.what(),
-                                     "; use a smaller --lightmap (at most 1536 with directional specular, 2048 without)"));
+        throw std::runtime_error(cat("--lightmap ", n, " streams ", 2 * n, "x", n, " frames: ", e.what(),
+                                     "; use a smaller --lightmap (at most 2048)"));
     }
     lights_.update(gpu_, current_lights_);
     baker_ = std::make_unique<LightmapBaker>(gpu_, lights_, options_.bake);

@@ -4,15 +4,20 @@
 // specular part is a luminance scaled by the Fresnel term at the view angle:
 //   view mode: A is the luminance arriving along the reflected view
 //     direction of the server's chosen eye (one specular cone);
-//   directional mode: A = Y, the mean incident luminance over the texel's
-//     hemisphere, and u its gradient (world space), Y(w) ~ Y (1 + u.(w - n/2));
-//     every client evaluates it for its own eye (lc_specular_directional).
+//   directional mode: the incident luminance over the texel's hemisphere is
+//     Y(w) ~ Y (1 + u.(w - 2n/3)), with Y the luminance of RGB (the cosine-
+//     weighted mean, whose mean direction is 2n/3) and u its gradient (world
+//     space); every client evaluates it for its own eye
+//     (lc_specular_directional). A is not used (the stream does not carry it).
 #ifndef LC_INDIRECT_GLSL
 #define LC_INDIRECT_GLSL
 
 // |u| per component is clamped to this on the server; the stream maps
 // [-range, range] to [0, 1] (docs/codec.md, layout directional_l1).
 #define LC_DIRECTION_RANGE 4.0
+
+// BT.709 luminance, as the cones and the codec measure it.
+float lc_luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
 vec3 lc_indirect(vec3 base_color, float metallic, vec3 n, vec3 v, vec4 lightmap) {
     vec3 diffuse = lc_diffuse_color(base_color, metallic) * lightmap.rgb;
@@ -28,12 +33,13 @@ float lc_specular_directional(float y, vec3 u, vec3 n, vec3 v, float roughness) 
     vec3 r = reflect(-v, n);
     float tan_half = clamp(roughness * roughness, 0.05, 1.0);
     float cap_mean = 0.5 * (1.0 + inversesqrt(1.0 + tan_half * tan_half));
-    return y * max(1.0 + dot(u, cap_mean * r - 0.5 * n), 0.0);
+    return y * max(1.0 + dot(u, cap_mean * r - (2.0 / 3.0) * n), 0.0);
 }
 
-vec3 lc_indirect_directional(vec3 base_color, float metallic, float roughness, vec3 n, vec3 v, vec4 lightmap, vec3 u) {
+// `rgb`: the lightmap's diffuse RGB, whose luminance anchors the model.
+vec3 lc_indirect_directional(vec3 base_color, float metallic, float roughness, vec3 n, vec3 v, vec3 rgb, vec3 u) {
     return lc_indirect(base_color, metallic, n, v,
-                       vec4(lightmap.rgb, lc_specular_directional(lightmap.a, u, n, v, roughness)));
+                       vec4(rgb, lc_specular_directional(lc_luminance(rgb), u, n, v, roughness)));
 }
 
 #endif

@@ -179,9 +179,11 @@ vec4 lc_trace_cone(vec3 origin, vec3 dir, float tan_half, float max_distance) {
 // `buried` is the smallest first-step opacity over the cones: near 1 when
 // every cone starts blocked, i.e. the point lies inside or behind geometry.
 // `directional` (docs/gi.md, directional specular): the same cones' incident
-// luminance as Y(w) ~ Y (1 + u.(w - n/2)), a least-squares fit over the cones
-// (u_l1_fit: the inverse of their tangent-space scatter): w = Y (the fit at
-// n/2, the mean luminance for a symmetric cone set), xyz = u in world space.
+// luminance as Y(w) ~ Y (1 + u.(w - 2n/3)), a least-squares fit over the cones
+// (u_l1_fit: the inverse of their tangent-space scatter): w = Y, the fit at
+// 2n/3, the cosine-weighted mean direction, where a linear field's value is
+// the cosine-weighted mean, i.e. the luminance of the diffuse RGB; xyz = u in
+// world space.
 vec3 lc_trace_diffuse_directional(vec3 p, vec3 n, out float buried, out vec4 directional) {
     mat3 frame = lc_tangent_frame(n);
     vec3 origin = p + n * (u_voxel_size * u_normal_offset);
@@ -208,14 +210,14 @@ vec3 lc_trace_diffuse_directional(vec3 p, vec3 n, out float buried, out vec4 dir
         buried = min(buried, textureLod(u_radiance, first, 0.0).a);
     }
     // Least squares with a free intercept: the gradient from the covariance
-    // of Y and the cone directions, the intercept at n/2 from the mean. A
-    // strongly one-sided field could put it near 0: keep it a part of the
-    // mean (u then saturates instead of blowing up).
+    // of Y and the cone directions, the value at 2n/3 (centred: n/6) from the
+    // mean. A strongly one-sided field could put it near 0: keep it a part
+    // of the mean (u then saturates instead of blowing up).
     float mean_y = solid > 0.0 ? lum / solid : 0.0;
     vec3 gradient = u_l1_fit * ((lum_dir - mean_y * dir_sum) / max(solid, 1e-8));
-    float at_half = max(mean_y - dot(gradient, dir_sum / max(solid, 1e-8)), 0.25 * mean_y);
-    vec3 u = at_half > 1e-8 ? frame * (gradient / at_half) : vec3(0.0);
-    directional = vec4(u, at_half);
+    float at_anchor = max(mean_y + dot(gradient, vec3(0.0, 0.0, 1.0 / 6.0) - dir_sum / max(solid, 1e-8)), 0.25 * mean_y);
+    vec3 u = at_anchor > 1e-8 ? frame * (gradient / at_anchor) : vec3(0.0);
+    directional = vec4(u, at_anchor);
     return weight > 0.0 ? sum / weight : vec3(0.0);
 }
 

@@ -1,7 +1,7 @@
 // The page's forward pass: the native forward.frag's direct light (same BRDF,
 // light units and shadow test from shaders/common/) plus the streamed
 // lightmap: albedo * RGB + fresnel * A (common/indirect.glsl; the
-// directional_l1 layout's A and gradient evaluated for this eye), then the
+// directional_l1 layout: RGB's luminance and the gradient evaluated for this eye), then the
 // display encoding of common/color.glsl.
 precision highp float;
 precision highp int;
@@ -34,7 +34,7 @@ uniform vec3 u_emission;
 uniform int u_alpha_mask;
 uniform float u_alpha_cutoff;
 uniform sampler2D u_base_color_tex;
-uniform sampler2D u_lightmap_frame;   // the decoded 2N x N (directional_l1: 2N x 2N) video frame
+uniform sampler2D u_lightmap_frame;   // the decoded 2N x N video frame (RGB | A, or RGB | u in directional_l1)
 uniform int u_directional;            // the hello's frame_layout is directional_l1
 uniform int u_gi;                     // 0: direct light only (benchmark), 1: with the lightmap
 uniform float u_lightmap_size;
@@ -65,7 +65,7 @@ void main() {
         if (u_directional == 1) {
             vec3 u;
             vec4 gi = lc_sample_stream_directional(u_lightmap_frame, v_uv1, u_lightmap_size, u_tone.x, u_tone.y, u);
-            indirect = lc_indirect_directional(base.rgb, u_metallic, u_roughness, n, v, gi, u);
+            indirect = lc_indirect_directional(base.rgb, u_metallic, u_roughness, n, v, gi.rgb, u);
         } else {
             vec4 gi = lc_sample_stream(u_lightmap_frame, v_uv1, u_lightmap_size, u_tone.x, u_tone.y);
             indirect = lc_indirect(base.rgb, u_metallic, n, v, gi);

@@ -1,6 +1,6 @@
 // Shows the decoded lightmap frame as it arrived (L toggles): RGB half with
 // the tone curve inverted and display-encoded, A half as grey (the
-// directional_l1 layout's frame as it is: its gradient quarter is not curved).
+// directional_l1 layout's frame as it is: its gradient half is not curved).
 precision highp float;
 
 #include "common/brdf.glsl"

@@ -1,0 +1,46 @@
+// Directional specular (docs/gi.md): the gradient u the cones give each texel,
+// averaged over the texels within u_radius on the same surface
+// (gi/same_surface.glsl) that are valid and not buried. Six cones through a
+// coarse voxel grid make u jump from texel to texel much more than the light
+// does (its part along the normal most: the cones span little along it);
+// those jumps cost most of the stream's bits and show as speckle in the
+// reflections. Reads the cones' u (never its own output, so repeated frames
+// do not blur further); dilation fills the padding afterwards.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
+layout(binding = 6) uniform sampler2D u_tsg_normal;
+layout(rgba16f, binding = 0) uniform readonly image2D u_traced;   // xyz = u per texel, from the cones
+layout(r8, binding = 1) uniform readonly image2D u_buried;
+layout(rgba16f, binding = 2) uniform writeonly image2D u_smoothed;
+
+#include "gi/same_surface.glsl"
+
+uniform int u_resolution;
+uniform int u_radius;   // texels; 0 copies
+
+bool lc_usable(ivec2 q) {
+    return texelFetch(u_tsg_position, q, 0).w > 0.0 && imageLoad(u_buried, q).r < 0.5;
+}
+
+void main() {
+    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(t, ivec2(u_resolution)))) return;
+    vec4 own = imageLoad(u_traced, t);
+    float h = u_radius > 0 && lc_usable(t) ? lc_texel_world_size(t, u_resolution) : 0.0;
+    if (h <= 0.0) {
+        imageStore(u_smoothed, t, own);
+        return;
+    }
+    vec3 sum = own.xyz;
+    float count = 1.0;
+    for (int dy = -u_radius; dy <= u_radius; ++dy)
+        for (int dx = -u_radius; dx <= u_radius; ++dx) {
+            ivec2 q = t + ivec2(dx, dy);
+            if ((dx == 0 && dy == 0) || any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(u_resolution)))) continue;
+            if (!lc_usable(q) || !lc_same_surface(t, ivec2(dx, dy), h)) continue;
+            sum += imageLoad(u_traced, q).xyz;
+            count += 1.0;
+        }
+    imageStore(u_smoothed, t, vec4(sum / count, own.w));
+}
