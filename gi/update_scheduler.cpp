@@ -69,10 +69,12 @@ FramePlan UpdateScheduler::plan(const FrameEvents& e) {
         return p;
     }
     if (e.camera_moved) {
+        // The fill is done, so no texel is stale: view specular retraces
+        // what is in view; directional specular has nothing to compute, so
+        // it does not even mark.
         p.strategy = Strategy::CameraOnly;
-        p.mark_visible = true;
+        p.mark_visible = options_.view_specular;
         p.visible_specular = options_.view_specular;
-        p.visible_diffuse = !options_.view_specular;   // the newly visible stale texels (none after the fill)
         return p;
     }
     p.strategy = Strategy::Idle;

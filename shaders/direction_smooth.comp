@@ -32,13 +32,15 @@ void main() {
         imageStore(u_smoothed, t, own);
         return;
     }
+    vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
+    vec3 nrm = texelFetch(u_tsg_normal, t, 0).xyz;
     vec3 sum = own.xyz;
     float count = 1.0;
     for (int dy = -u_radius; dy <= u_radius; ++dy)
         for (int dx = -u_radius; dx <= u_radius; ++dx) {
             ivec2 q = t + ivec2(dx, dy);
             if ((dx == 0 && dy == 0) || any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(u_resolution)))) continue;
-            if (!lc_usable(q) || !lc_same_surface(t, ivec2(dx, dy), h)) continue;
+            if (!lc_usable(q) || !lc_same_surface(t, p, nrm, ivec2(dx, dy), h)) continue;
             sum += imageLoad(u_traced, q).xyz;
             count += 1.0;
         }

@@ -35,6 +35,8 @@ vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
     if (u_filter_radius <= 0 || sum.w < 2.0) return pooled;
     float h = lc_texel_world_size(t, u_resolution);
     if (h <= 0.0) return pooled;
+    vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
+    vec3 nrm = texelFetch(u_tsg_normal, t, 0).xyz;
     float mean = mom.x / sum.w;
     float se2 = lc_mean_se2(sum, mom);
     for (int dy = -u_filter_radius; dy <= u_filter_radius; ++dy)
@@ -46,7 +48,7 @@ vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
             vec4 sj = lc_sum[j];
             vec4 mj = lc_moments[j];
             if (sj.w < 2.0 || lc_refine_buried(sj, mj)) continue;
-            if (!lc_same_surface(t, ivec2(dx, dy), h)) continue;
+            if (!lc_same_surface(t, p, nrm, ivec2(dx, dy), h)) continue;
             float diff = mj.x / sj.w - mean;
             float z2 = diff * diff / (u_filter_sigmas * u_filter_sigmas * (se2 + lc_mean_se2(sj, mj)));
             float w = exp(-0.5 * z2);

@@ -100,11 +100,19 @@ TEST_CASE("without the eye the scheduler never marks specular; a camera move com
     o.view_specular = false;
     UpdateScheduler s(o);
     CHECK(s.plan({}).strategy == Strategy::Full);
+    // The lightmap is complete: nothing is stale, so a camera move does nothing at all.
     FramePlan p = s.plan({false, true, false});
     CHECK(p.strategy == Strategy::CameraOnly);
-    CHECK(p.mark_visible);
+    CHECK_FALSE(p.mark_visible);
     CHECK_FALSE(p.visible_specular);
-    CHECK(p.visible_diffuse);   // only where stale (vrlm_mark.comp)
+    CHECK_FALSE(p.visible_diffuse);
+    // View specular marks and retraces what is in view on the same frame.
+    o.view_specular = true;
+    UpdateScheduler view(o);
+    view.plan({});
+    const FramePlan v = view.plan({false, true, false});
+    CHECK(v.mark_visible);
+    CHECK(v.visible_specular);
     p = s.plan({false, false, true});
     CHECK(p.strategy == Strategy::LightChange);
     CHECK_FALSE(p.visible_specular);

@@ -35,7 +35,7 @@ int run_bench_views(int argc, char** argv) {
                    "The specular part alone (--specular view or directional): the combined image with the\n"
                    "lightmap's diffuse and its specular part against the same diffuse with the specular cone\n"
                    "traced per pixel (SSIM, and the relative RMSE of the specular AOV); directional also reports\n"
-                   "the candidate without the gradient (A alone).\n"
+                   "the candidate without the gradient (the luminance of RGB alone, u = 0).\n"
                    "Writes views.csv, views.json and side-by-side PNGs of view 0 (lightmap | per pixel |\n"
                    "4 x |difference|, indirect and specular at +2 EV).");
     add_scene_options(args);
@@ -75,7 +75,7 @@ int run_bench_views(int argc, char** argv) {
     const ScreenVctGi screen_gi(baker.grid(), baker.radiance(), baker.cones(), baker.area_lights());
     // The specular part alone: the same diffuse with the specular cone per pixel.
     const LightmapPixelSpecularGi pixel_specular_gi(baker.lightmap(), baker.grid(), baker.radiance(), baker.cones());
-    // Directional mode's no-gradient candidate: A alone (u = 0).
+    // Directional mode's no-gradient candidate: the luminance of RGB alone (u = 0).
     FloatImage no_gradient;
     no_gradient.width = no_gradient.height = bake.lightmap;
     no_gradient.rgba.assign(std::size_t(bake.lightmap) * bake.lightmap * 4, 0.0f);

@@ -23,11 +23,10 @@ float lc_texel_world_size(ivec2 t, int resolution) {
     return h >= 1e29 ? 0.0 : h;
 }
 
-// Texel t + offset on the surface of texel t (world texel size h > 0).
-bool lc_same_surface(ivec2 t, ivec2 offset, float h) {
+// Texel t + offset on the surface of texel t, whose position and normal are
+// p and nrm (world texel size h > 0).
+bool lc_same_surface(ivec2 t, vec3 p, vec3 nrm, ivec2 offset, float h) {
     ivec2 q = t + offset;
-    vec3 p = texelFetch(u_tsg_position, t, 0).xyz;
-    vec3 nrm = texelFetch(u_tsg_normal, t, 0).xyz;
     vec3 d = texelFetch(u_tsg_position, q, 0).xyz - p;
     float atlas = length(vec2(offset));
     if (length(d) > 1.5 * atlas * h || abs(dot(d, nrm)) > 0.25 * atlas * h) return false;
