@@ -126,6 +126,12 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
         const GLuint one = 1;
         glClearTexImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &one);
     }
+    if (!p.marks_texels()) {
+        // Directional specular's camera move once the fill is done: nothing is stale.
+        marker_.clear();
+        stats.stages = timer.totals();
+        return stats;
+    }
     marker_.run(scene_, tsg_, p, cameras, stale_.id(), &timer);
     tracer_.list_marked(marker_.markmap(), &timer);
     const ConeTracer::Counts counts = tracer_.listed();

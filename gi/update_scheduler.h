@@ -47,6 +47,9 @@ struct FramePlan {
     int fill_row_begin = 0;         // stale texels in rows [begin, end) get diffuse
     int fill_row_end = 0;
     bool bounce_feedback = false;   // first splat the whole lightmap into the voxels and re-inject
+
+    // Whether any texel may need computing; if not, the frame does not even mark.
+    bool marks_texels() const { return trace_all || mark_visible || fill_row_end > fill_row_begin; }
 };
 
 struct SchedulerOptions {

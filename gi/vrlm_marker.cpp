@@ -111,6 +111,11 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
+void VrlmMarker::clear() {
+    const GLuint zero = 0;
+    glClearTexImage(markmap_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+}
+
 std::vector<std::uint8_t> VrlmMarker::read_markmap() const {
     std::vector<std::uint8_t> out(static_cast<std::size_t>(resolution_) * resolution_);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);

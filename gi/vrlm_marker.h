@@ -38,6 +38,8 @@ public:
 
     GLuint markmap() const { return markmap_.id(); }   // R8UI
     std::vector<std::uint8_t> read_markmap() const;
+    // Nothing marked (a frame with nothing to compute skips run()).
+    void clear();
 
 private:
     void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras);

@@ -166,7 +166,7 @@ public:
     // "avc1.PPCCLL" from the SPS actually emitted (profile, constraints, level).
     const std::string& codec_string() const { return encoder_.codec_string(); }
     int frame_width() const { return 2 * size_; }
-    int frame_height() const { return layout_ == FrameLayout::DirectionalL1 ? 2 * size_ : size_; }
+    int frame_height() const { return size_; }   // both layouts are 2N x N
     FrameLayout layout() const { return layout_; }
     int lightmap_size() const { return size_; }
     const ToneCurve& curve() const { return curve_; }

@@ -12,6 +12,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -90,6 +91,45 @@ TEST_CASE("directional codes: 128 is exactly no gradient, the range clamps, NaN 
     CHECK(direction_code(100.0f) == 255);
     CHECK(direction_code(std::nanf("")) == 128);
     for (float u : {-3.3f, -1.0f, -0.02f, 0.5f, 2.7f}) CHECK(std::abs(direction_value(direction_code(u)) - u) <= 0.5f * kDirectionRange / 127.0f);
+}
+
+TEST_CASE("the directional_l1 frame: RGB | u at the view layout's size, A taken from RGB", "[directional][codec]") {
+    const int n = 16;
+    FloatImage lm, dir;
+    lm.width = lm.height = dir.width = dir.height = n;
+    lm.rgba.resize(std::size_t(n) * n * 4);
+    dir.rgba.resize(lm.rgba.size());
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            float* t = lm.at(x, y);
+            t[0] = 0.1f + 0.05f * x, t[1] = 0.2f + 0.03f * y, t[2] = 0.05f * (x + y), t[3] = 7.0f;   // A: not sent
+            float* u = dir.at(x, y);
+            u[0] = -3.9f + 0.5f * x, u[1] = 0.25f * (y - 8), u[2] = x == y ? 9.0f : -0.01f * x;   // 9: clamps to 4
+        }
+    const ToneCurve curve{2.0f, 16.0f};
+    const ByteImage frame = pack_lightmap(lm, curve, &dir);
+    REQUIRE(frame.width == 2 * n);
+    REQUIRE(frame.height == n);
+    FloatImage u_back;
+    const FloatImage back = unpack_lightmap(frame, curve, &u_back);
+    const ByteImage view_frame = pack_lightmap(lm, curve);
+    const float step = kDirectionRange / 127.0f;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            for (int c = 0; c < 3; ++c) {
+                // The left half is the view layout's, byte for byte.
+                REQUIRE(frame.rgba[(std::size_t(y) * 2 * n + x) * 4 + c] == view_frame.rgba[(std::size_t(y) * 2 * n + x) * 4 + c]);
+                const float want = std::clamp(dir.at(x, y)[c], -kDirectionRange, kDirectionRange);
+                REQUIRE(std::abs(u_back.at(x, y)[c] - want) <= 0.5f * step + 1e-6f);
+            }
+            const float* t = back.at(x, y);
+            CHECK(t[3] == Approx(0.2126f * t[0] + 0.7152f * t[1] + 0.0722f * t[2]));
+        }
+    // A layout mismatch is refused: the encoder of one layout takes no image of the other.
+    LightmapEncoder view_encoder(n, {}, curve), directional_encoder(n, {}, curve, FrameLayout::DirectionalL1);
+    CHECK_THROWS_AS(view_encoder.encode(lm, &dir, true), std::runtime_error);
+    CHECK_THROWS_AS(directional_encoder.encode(lm, true), std::runtime_error);
+    CHECK(directional_encoder.frame_height() == n);
 }
 
 TEST_CASE("without the eye the scheduler never marks specular; a camera move computes only stale visible texels",
