@@ -2,10 +2,10 @@
 // averaged over the texels within u_radius on the same surface
 // (gi/same_surface.glsl) that are valid and not buried. Six cones through a
 // coarse voxel grid make u jump from texel to texel much more than the light
-// does (its part along the normal most: the cones span little along it);
-// those jumps cost most of the stream's bits and show as speckle in the
-// reflections. Reads the cones' u (never its own output, so repeated frames
-// do not blur further); dilation fills the padding afterwards.
+// does (its part along the normal most: the cones span little along it),
+// and those jumps cost stream bits. Reads the cones' u (never its own
+// output, so repeated frames do not blur further); dilation fills the
+// padding afterwards.
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity

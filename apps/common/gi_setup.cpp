@@ -33,7 +33,7 @@ void add_gi_options(ArgParser& args) {
                 kDefaultSpecular)
         .option("--direction-smoothing", "R",
                 "--specular directional: the gradient is averaged over the texels within R of each on the same\n"
-                "surface (0 = each texel its own cones; fewer stream bytes and less speckle, see docs/gi.md)",
+                "surface (0 = each texel its own cones; smoothing saves stream bytes, see docs/gi.md)",
                 "1");
 }
 
