@@ -20,6 +20,8 @@ public:
         blend_ = glIsEnabled(GL_BLEND);
         scissor_ = glIsEnabled(GL_SCISSOR_TEST);
         glGetIntegerv(GL_DEPTH_FUNC, &depth_func_);
+        glGetIntegerv(GL_CULL_FACE_MODE, &cull_mode_);   // GpuScene::cull_as_viewers_see sets both
+        glGetIntegerv(GL_FRONT_FACE, &front_face_);
         glGetBooleanv(GL_DEPTH_WRITEMASK, &depth_mask_);
         glGetBooleanv(GL_COLOR_WRITEMASK, color_mask_);
         glGetFloatv(GL_COLOR_CLEAR_VALUE, clear_color_);
@@ -38,6 +40,8 @@ public:
         set(GL_BLEND, blend_);
         set(GL_SCISSOR_TEST, scissor_);
         glDepthFunc(depth_func_);
+        glCullFace(static_cast<GLenum>(cull_mode_));
+        glFrontFace(static_cast<GLenum>(front_face_));
         glDepthMask(depth_mask_);
         glColorMask(color_mask_[0], color_mask_[1], color_mask_[2], color_mask_[3]);
         glClearColor(clear_color_[0], clear_color_[1], clear_color_[2], clear_color_[3]);
@@ -47,7 +51,7 @@ public:
 
 private:
     static void set(GLenum cap, GLboolean on) { on ? glEnable(cap) : glDisable(cap); }
-    GLint viewport_[4] = {}, draw_fbo_ = 0, read_fbo_ = 0, program_ = 0, vao_ = 0, depth_func_ = GL_LESS;
+    GLint viewport_[4] = {}, draw_fbo_ = 0, read_fbo_ = 0, program_ = 0, vao_ = 0, depth_func_ = GL_LESS, cull_mode_ = GL_BACK, front_face_ = GL_CCW;
     GLboolean depth_test_ = 0, cull_face_ = 0, polygon_offset_ = 0, blend_ = 0, scissor_ = 0, depth_mask_ = 1;
     GLboolean color_mask_[4] = {1, 1, 1, 1};
     GLfloat clear_color_[4] = {};

@@ -1,6 +1,7 @@
 // GL contexts and the direct-light renderer, rendered for real on llvmpipe.
 #include "engine/camera.h"
 #include "engine/direct_renderer.h"
+#include "engine/gl_state.h"
 #include "engine/gpu_scene.h"
 #include "engine/mesh_builder.h"
 #include "engine/scene_loader.h"
@@ -269,4 +270,26 @@ TEST_CASE("builtin:cornell matches its reference image", "[gl][render][reference
     if (d.mean_abs >= 1.0 || d.fraction_over >= 0.005) write_png(reference.parent_path() / "cornell_direct.actual.png", got);
     CHECK(d.mean_abs < 1.0);
     CHECK(d.fraction_over < 0.005);
+}
+
+TEST_CASE("a renderer's GL state scope restores the face culling it changes per material", "[gl][render]") {
+    test::gl_context();
+    glDisable(GL_CULL_FACE);
+    glCullFace(GL_FRONT);
+    glFrontFace(GL_CW);
+    {
+        ScopedGlState saved;
+        Material single_sided;
+        single_sided.double_sided = false;
+        GpuScene::cull_as_viewers_see(single_sided);
+        CHECK(glIsEnabled(GL_CULL_FACE));
+    }
+    GLint mode = 0, front = 0;
+    glGetIntegerv(GL_CULL_FACE_MODE, &mode);
+    glGetIntegerv(GL_FRONT_FACE, &front);
+    CHECK_FALSE(glIsEnabled(GL_CULL_FACE));
+    CHECK(mode == GL_FRONT);
+    CHECK(front == GL_CW);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
 }
