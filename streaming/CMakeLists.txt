@@ -1,6 +1,7 @@
 # lc_streaming: what goes to web clients. lightmap_codec = HDR lightmap -> H.264
 # (libx264) for WebCodecs, see docs/codec.md; protocol = lightcast.v1 messages
 # as pure code, see docs/protocol.md; prometheus_text = what /metrics answers;
+# gpu_frame_packer = the codec's frame layout made on the GPU (what a server frame reads back);
 # stream_server = HTTP + WebSocket on one port (libwebsockets).
 if(NOT TARGET PkgConfig::X264)
   pkg_check_modules(X264 REQUIRED IMPORTED_TARGET GLOBAL x264)
@@ -13,6 +14,7 @@ target_link_libraries(lc_protocol PUBLIC glm::glm nlohmann_json::nlohmann_json)
 
 add_library(lc_streaming STATIC
   lightmap_codec.cpp
+  gpu_frame_packer.cpp
   stream_server.cpp
 )
 target_link_libraries(lc_streaming PUBLIC lc_engine lc_protocol PkgConfig::X264 websockets_shared)

@@ -100,6 +100,12 @@ std::uint8_t direction_code(float u) {
 
 float direction_value(std::uint8_t code) { return (float(code) - kDirectionZeroCode) * kDirectionRange / 127.0f; }
 
+std::array<float, 255> tone_code_midpoints(const ToneCurve& curve) {
+    std::array<float, 255> mid;
+    for (int c = 0; c < 255; ++c) mid[c] = curve.decode((c + 0.5f) / 255.0f);
+    return mid;
+}
+
 ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, const FloatImage* direction) {
     curve.validate();
     if (lightmap.width != lightmap.height)
@@ -114,15 +120,12 @@ ByteImage pack_lightmap(const FloatImage& lightmap, const ToneCurve& curve, cons
         throw std::runtime_error("lightmap codec: the direction image must be " + std::to_string(n) + "x" +
                                  std::to_string(n) + " RGBA like the lightmap, got " + std::to_string(direction->width) +
                                  "x" + std::to_string(direction->height));
-    // The curve is monotonic, so an 8-bit code is found exactly by a binary
-    // search over the 255 midpoints between decoded codes; this is exact
-    // round(255 * encode(x)) up to the rounding of the midpoints, and avoids a
-    // log per channel. It is also what keeps the mapping identical across calls.
-    float mid[255];
-    for (int c = 0; c < 255; ++c) mid[c] = curve.decode((c + 0.5f) / 255.0f);
+    // The curve is monotonic, so a binary search over the midpoints finds
+    // each code without a log per channel, identically across calls.
+    const std::array<float, 255> mid = tone_code_midpoints(curve);
     auto code = [&](float x) -> std::uint8_t {
         if (!(x > 0.0f)) return 0;   // NaN / negative
-        return static_cast<std::uint8_t>(std::upper_bound(mid, mid + 255, x) - mid);
+        return static_cast<std::uint8_t>(std::upper_bound(mid.begin(), mid.end(), x) - mid.begin());
     };
     ByteImage frame;
     frame.width = 2 * n;

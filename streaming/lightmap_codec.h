@@ -15,6 +15,7 @@
 
 #include "engine/image_io.h"
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -44,6 +45,13 @@ struct ToneCurve {
 // may brighten the scene; brighter values clip). An all-dark lightmap keeps
 // the defaults.
 ToneCurve fit_tone_curve(const FloatImage& lightmap, float headroom = 8.0f);
+
+// The 255 linear values halfway between decoded codes: code c + 1 starts at
+// midpoints[c]. An 8-bit code is the number of midpoints <= x (x > 0; NaN
+// and x <= 0 code as 0), exactly round(255 * encode(x)) up to the rounding of
+// the midpoints. pack_lightmap and the GPU packer (streaming/gpu_frame_packer.h)
+// both code with these, so their frames are byte-identical.
+std::array<float, 255> tone_code_midpoints(const ToneCurve& curve);
 
 // 8-bit planar YUV 4:2:0, full range; chroma planes are (width/2) x (height/2).
 struct Yuv420 {

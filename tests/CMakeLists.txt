@@ -19,6 +19,7 @@ add_executable(lc_tests
   test_prometheus.cpp
   test_server.cpp
   test_directional.cpp
+  test_frame_packer.cpp
   test_stream_server.cpp
 )
 pkg_check_modules(AVCODEC REQUIRED IMPORTED_TARGET libavcodec libavutil)

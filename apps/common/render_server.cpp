@@ -98,6 +98,7 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     auto encoder = std::make_unique<LightmapEncoder>(options_.bake.lightmap, options_.codec, options_.curve, frame_layout());
     codec_string_ = encoder->codec_string();
     if (!options_.per_client_specular) shared_encoder_ = std::move(encoder);
+    packer_ = std::make_unique<GpuFramePacker>(options_.bake.lightmap);
     if (!options_.listen) return;
 
     if (options_.network.shader_root.empty()) options_.network.shader_root = shader_dir();
@@ -429,7 +430,6 @@ void RenderServer::check_files() {
 
 void RenderServer::send_per_client_frames(bool changed) {
     StageTimer timer;
-    std::optional<FloatImage> shared;
     for (auto& [id, c] : clients_) {
         if (!c.encoder) continue;   // its encoder failed: it is being closed
         const bool need_key = net_->client_needs_key(id);
@@ -444,12 +444,14 @@ void RenderServer::send_per_client_frames(bool changed) {
             baker_->trace_specular(c.specular.id(), c.reckoning.latest().position, &timer);
             c.traced_pose_time = pose_time;
         }
-        if (!shared) shared = lightmap();
         bool is_key = false;
         std::vector<std::uint8_t> au;
         try {
             StageScope scope(&timer, "encode");
-            au = c.encoder->encode(with_alpha_of(*shared, baker_->read_texture(c.specular.id())), need_key, &is_key);
+            // The shared RGB and its own A, packed on the GPU.
+            au = c.encoder->encode_packed(packer_->pack(published_lightmap(), c.specular.id(), 0, c.encoder->curve(),
+                                                        FrameLayout::RgbLeftAlphaRight),
+                                          need_key, &is_key);
         } catch (const std::exception& e) {
             // One client's stream is lost, not the others'.
             log_error("client ", id, ": ", e.what(), "; closing it with 1011");
@@ -485,8 +487,10 @@ void RenderServer::send_shared_frame(bool changed) {
     bool is_key = false;
     std::vector<std::uint8_t> au;
     try {
-        const FloatImage dir = direction();   // empty in View mode
-        au = shared_encoder_->encode(lightmap(), directional() ? &dir : nullptr, need_key, &is_key);
+        au = shared_encoder_->encode_packed(packer_->pack(published_lightmap(), published_lightmap(),
+                                                          directional() ? baker_->direction() : 0,
+                                                          shared_encoder_->curve(), shared_encoder_->layout()),
+                                            need_key, &is_key);
         encoder_failures_ = 0;
     } catch (const std::exception& e) {
         // A fresh encoder and a key frame for everyone next frame; give up

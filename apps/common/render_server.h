@@ -23,6 +23,7 @@
 #include "gi/lightmap_baker.h"
 #include "gi/lightmap_refiner.h"
 #include "gi/update_scheduler.h"
+#include "streaming/gpu_frame_packer.h"
 #include "streaming/lightmap_codec.h"
 #include "streaming/prometheus_text.h"
 #include "streaming/protocol.h"
@@ -178,6 +179,7 @@ private:
     static constexpr double kPublishPause = 9.0;
     UpdateScheduler scheduler_;
     std::unique_ptr<LightmapEncoder> shared_encoder_;   // broadcast mode only
+    std::unique_ptr<GpuFramePacker> packer_;            // every encoder's frames
     std::string codec_string_;
     std::unique_ptr<StreamServer> net_;
     std::map<int, ClientState> clients_;
