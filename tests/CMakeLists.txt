@@ -20,6 +20,7 @@ add_executable(lc_tests
   test_server.cpp
   test_directional.cpp
   test_frame_packer.cpp
+  test_dilation.cpp
   test_stream_server.cpp
 )
 pkg_check_modules(AVCODEC REQUIRED IMPORTED_TARGET libavcodec libavutil)
