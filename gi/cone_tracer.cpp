@@ -87,7 +87,6 @@ constexpr GLuint kListHeaderWords = 8;   // shaders/gi/texel_list.glsl
 ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
     : resolution_(resolution),
       grid_(grid),
-      list_program_({{GL_COMPUTE_SHADER, "texel_list.comp"}}),
       trace_program_({{GL_COMPUTE_SHADER, "cone_trace_lightmap.comp"}}),
       list_(Buffer::create()),
       buried_(Texture::create(GL_TEXTURE_2D)) {
@@ -98,17 +97,9 @@ ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
     glClearTexImage(buried_.id(), 0, GL_RED, GL_FLOAT, zero);
 }
 
-void ConeTracer::list_marked(GLuint markmap, StageTimer* timer) {
-    StageScope stage(timer, "list");
+void ConeTracer::clear_list() {
     const GLuint header[kListHeaderWords] = {0, 1, 1, 0, 0, 0, 0, 0};   // dispatch x, y, z; counts
     glNamedBufferSubData(list_.id(), 0, sizeof(header), header);
-    list_program_.use();
-    list_program_.set("u_resolution", resolution_);
-    glBindImageTexture(0, markmap, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, list_.id());
-    const GLuint groups = (resolution_ + 7) / 8;
-    glDispatchCompute(groups, groups, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
 }
 
 ConeTracer::Counts ConeTracer::listed() const {

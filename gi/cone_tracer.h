@@ -54,8 +54,9 @@ class ConeTracer {
 public:
     ConeTracer(int resolution, const VoxelGrid& grid);
 
-    // Lists the texels the Markmap (R8UI, gi/vrlm_marker.h) marks.
-    void list_marked(GLuint markmap, StageTimer* timer = nullptr);
+    // Empties the texel list (texel_list()); the marker (gi/vrlm_marker.h)
+    // appends the texels it marks.
+    void clear_list();
 
     struct Counts {
         std::size_t texels = 0, diffuse = 0, specular = 0;
@@ -78,7 +79,7 @@ public:
 private:
     int resolution_;
     VoxelGrid grid_;
-    Program list_program_, trace_program_;
+    Program trace_program_;
     Buffer list_;
     Texture buried_;
 };

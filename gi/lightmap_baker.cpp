@@ -92,8 +92,8 @@ BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float
     FramePlan all;
     all.strategy = Strategy::Full;
     all.trace_all = true;
-    marker_.run(scene_, tsg_, all, {}, stale_.id(), &timer);
-    tracer_.list_marked(marker_.markmap(), &timer);
+    tracer_.clear_list();
+    marker_.run(scene_, tsg_, all, {}, stale_.id(), tracer_.texel_list(), &timer);
     report("trace", 0.3f);
     trace_listed(options_.camera_position, true, true, &timer);
     report("done", 1.0f);
@@ -132,8 +132,8 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
         stats.stages = timer.totals();
         return stats;
     }
-    marker_.run(scene_, tsg_, p, cameras, stale_.id(), &timer);
-    tracer_.list_marked(marker_.markmap(), &timer);
+    tracer_.clear_list();
+    marker_.run(scene_, tsg_, p, cameras, stale_.id(), tracer_.texel_list(), &timer);
     const ConeTracer::Counts counts = tracer_.listed();
     stats.marked = counts.texels;
     stats.marked_diffuse = counts.diffuse;
@@ -151,8 +151,8 @@ void LightmapBaker::feed_back_bounce(StageTimer* timer) {
     FramePlan all;
     all.strategy = Strategy::Full;
     all.trace_all = true;
-    marker_.run(scene_, tsg_, all, {}, stale_.id(), timer);
-    tracer_.list_marked(marker_.markmap(), timer);
+    tracer_.clear_list();
+    marker_.run(scene_, tsg_, all, {}, stale_.id(), tracer_.texel_list(), timer);
     inject_bounce(timer);
 }
 

@@ -59,6 +59,7 @@ void TexelGBuffer::run(const GpuScene& scene, StageTimer* timer) {
         scene.bind_material(program_, s.materials[d.material]);
         scene.draw(d);
     }
+    ++generation_;
 }
 
 void TexelGBuffer::bind() const {

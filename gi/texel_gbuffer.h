@@ -22,6 +22,9 @@ public:
     void run(const GpuScene& scene, StageTimer* timer = nullptr);
 
     int resolution() const { return resolution_; }
+    // Counts the runs: passes that keep data derived from the TSG (texel
+    // lists) rebuild it when this changes.
+    std::uint64_t generation() const { return generation_; }
     // position: RGBA32F xyz world, w validity (1 inside, 0.5 edge texel, 0 empty)
     GLuint position() const { return position_.id(); }
     GLuint normal() const { return normal_.id(); }       // RGBA16F xyz unit normal
@@ -35,6 +38,7 @@ public:
 
 private:
     int resolution_;
+    std::uint64_t generation_ = 0;
     Program program_;
     Framebuffer fbo_;
     Texture position_, normal_, albedo_, material_, emission_, depth_;

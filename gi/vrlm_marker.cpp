@@ -29,11 +29,31 @@ VrlmMarker::VrlmMarker(int lightmap_resolution, const MarkerOptions& options)
       options_(options),
       depth_program_({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "depth_only.frag"}}),
       mark_program_({{GL_COMPUTE_SHADER, "vrlm_mark.comp"}}),
+      valid_program_({{GL_COMPUTE_SHADER, "valid_texels.comp"}}),
       fbo_(Framebuffer::create()),
-      markmap_(Texture::create(GL_TEXTURE_2D)) {
+      markmap_(Texture::create(GL_TEXTURE_2D)),
+      valid_(Buffer::create()) {
     glTextureStorage2D(markmap_.id(), 1, GL_R8UI, resolution_, resolution_);
+    clear();
+    glNamedBufferStorage(valid_.id(), (1 + static_cast<GLsizeiptr>(resolution_) * resolution_) * sizeof(GLuint), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
+}
+
+void VrlmMarker::list_valid_texels(const TexelGBuffer& tsg) {
     const GLuint zero = 0;
-    glClearTexImage(markmap_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, &zero);
+    glNamedBufferSubData(valid_.id(), 0, sizeof(zero), &zero);
+    valid_program_.use();
+    valid_program_.set("u_resolution", resolution_);
+    tsg.bind();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, valid_.id());
+    const GLuint groups = (resolution_ + 7) / 8;
+    glDispatchCompute(groups, groups, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    GLuint count = 0;
+    glGetNamedBufferSubData(valid_.id(), 0, sizeof(count), &count);
+    valid_count_ = count;
+    valid_generation_ = tsg.generation();
+    clear();   // texels that lost their surface keep no mark
 }
 
 void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras) {
@@ -80,12 +100,12 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
 }
 
 void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const FramePlan& plan,
-                     const std::vector<CameraPose>& cameras, GLuint stale, StageTimer* timer) {
+                     const std::vector<CameraPose>& cameras, GLuint stale, GLuint texel_list, StageTimer* timer) {
     StageScope stage(timer, "mark");
+    if (tsg.generation() != valid_generation_) list_valid_texels(tsg);
     const bool use_cameras = plan.mark_visible && !cameras.empty();
     if (use_cameras) render_depth_maps(scene, std::vector<CameraPose>(cameras.begin(), cameras.begin() + std::min<std::size_t>(kMaxMarkCameras, cameras.size())));
     mark_program_.use();
-    mark_program_.set("u_resolution", resolution_);
     mark_program_.set("u_camera_count", use_cameras ? static_cast<int>(view_proj_.size()) : 0);
     if (use_cameras) {
         glProgramUniformMatrix4fv(mark_program_.id(), mark_program_.location("u_view_proj"),
@@ -106,9 +126,10 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
     tsg.bind();
     glBindImageTexture(0, markmap_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8UI);
     glBindImageTexture(1, stale, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
-    const GLuint groups = (resolution_ + 7) / 8;
-    glDispatchCompute(groups, groups, 1);
-    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, texel_list);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, valid_.id());
+    if (valid_count_ > 0) glDispatchCompute(static_cast<GLuint>((valid_count_ + 63) / 64), 1, 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
 }
 
 void VrlmMarker::clear() {

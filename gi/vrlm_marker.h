@@ -1,7 +1,9 @@
 // VRLM marking (view-restricted lightmap marking): renders a depth map for
 // the current camera and the two predicted ones, then writes the Markmap:
 // an R8UI texture over the lightmap, bit 0 = needs specular, bit 1 = needs
-// diffuse. Which bits a visible texel gets is the scheduler's FramePlan.
+// diffuse, and appends the marked texels to the cone tracer's list. Which
+// bits a visible texel gets is the scheduler's FramePlan. The pass visits
+// the TSG's surface texels only (listed once per TSG).
 #pragma once
 
 #include "engine/gl_objects.h"
@@ -31,24 +33,31 @@ class VrlmMarker {
 public:
     VrlmMarker(int lightmap_resolution, const MarkerOptions& options = {});
 
-    // Marks for `plan`. `cameras` (1 to kMaxMarkCameras poses; more are ignored)
-    // are used when plan.mark_visible.
+    // Marks for `plan` and appends the marked texels to `texel_list` (the
+    // cone tracer's, emptied first: ConeTracer::clear_list). `cameras` (1 to
+    // kMaxMarkCameras poses; more are ignored) are used when plan.mark_visible.
     void run(const GpuScene& scene, const TexelGBuffer& tsg, const FramePlan& plan,
-             const std::vector<CameraPose>& cameras, GLuint stale, StageTimer* timer = nullptr);
+             const std::vector<CameraPose>& cameras, GLuint stale, GLuint texel_list, StageTimer* timer = nullptr);
 
     GLuint markmap() const { return markmap_.id(); }   // R8UI
     std::vector<std::uint8_t> read_markmap() const;
     // Nothing marked (a frame with nothing to compute skips run()).
     void clear();
 
+    std::size_t valid_texels() const { return valid_count_; }   // the TSG's surface texels
+
 private:
     void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras);
+    void list_valid_texels(const TexelGBuffer& tsg);
 
     int resolution_;
     MarkerOptions options_;
-    Program depth_program_, mark_program_;
+    Program depth_program_, mark_program_, valid_program_;
     Framebuffer fbo_;
     Texture depth_maps_, markmap_;
+    Buffer valid_;                     // count, then the surface texels (shaders/valid_texels.comp)
+    std::size_t valid_count_ = 0;
+    std::uint64_t valid_generation_ = 0;   // the TSG run it lists (0: none yet)
     int depth_height_ = 0;
     std::vector<glm::mat4> view_proj_;
     std::vector<glm::vec2> near_far_;

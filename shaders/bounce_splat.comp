@@ -15,6 +15,7 @@ layout(local_size_x = 64) in;
 
 #define LC_TEXEL_LIST_ACCESS readonly
 #include "gi/texel_list.glsl"
+#include "common/color.glsl"
 layout(std430, binding = 2) buffer BounceAccum {
     uint u_bounce_accum[];   // 8 per voxel: front r, g, b, texel count, back r, g, b, texel count
 };
@@ -54,7 +55,7 @@ void main() {
         return;
     }
     if (u_pass == LC_PASS_SUM) {
-        atomicAdd(u_luminance_sum, uint(dot(value, vec3(0.2126, 0.7152, 0.0722)) * u_scale + 0.5));
+        atomicAdd(u_luminance_sum, uint(lc_luminance(value) * u_scale + 0.5));
         return;
     }
     ivec3 v = ivec3(floor((texelFetch(u_tsg_position, t, 0).xyz - u_grid_origin) / u_voxel_size));

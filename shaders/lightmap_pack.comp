@@ -18,16 +18,18 @@ uniform int u_size;          // N
 uniform int u_directional;   // 1: directional_l1, 0: rgb_left_alpha_right
 uniform float u_midpoints[255];   // curve.decode((c + 0.5) / 255), increasing
 
-// round(255 * curve(x)) as the number of midpoints <= x (std::upper_bound).
+uniform float u_log_scale;        // 255 / ln(1 + exposure * white)
+uniform float u_exposure;
+
+// round(255 * curve(x)) as the number of midpoints <= x (std::upper_bound):
+// the curve's own value gives the code to within one, and the midpoints
+// around it settle it exactly (two lookups instead of a binary search).
 float tone_code(float x) {
     if (isnan(x) || !(x > 0.0)) return 0.0;
-    int lo = 0, hi = 255;
-    while (lo < hi) {
-        int mid = (lo + hi) / 2;
-        if (u_midpoints[mid] <= x) lo = mid + 1;
-        else hi = mid;
-    }
-    return float(lo);
+    int c = int(clamp(floor(log(1.0 + u_exposure * min(x, 3.0e38)) * u_log_scale + 0.5), 0.0, 255.0));
+    while (c < 255 && u_midpoints[c] <= x) ++c;
+    while (c > 0 && u_midpoints[c - 1] > x) --c;
+    return float(c);
 }
 
 // direction_code: 128 + round(127 u / range), half away from zero, in 1..255.

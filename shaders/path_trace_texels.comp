@@ -8,6 +8,7 @@
 // power heuristic), Lambertian hits with base colour x (1 - metallic),
 // Russian roulette from bounce u_roulette_from. The same estimator as the
 // Embree reference (gi/reference_tracer.cpp), which tests hold it to.
+#include "common/color.glsl"
 #include "common/punctual_light.glsl"
 #include "gi/bvh_trace.glsl"
 
@@ -55,8 +56,6 @@ float lc_rand() {
     uint word = ((g_rng >> ((g_rng >> 28u) + 4u)) ^ g_rng) * 277803737u;
     return float(((word >> 22u) ^ word) >> 8) * (1.0 / 16777216.0);
 }
-
-float lc_luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
 // Duff et al. 2017 frame, as the reference's cosine_direction.
 vec3 lc_cosine_direction(vec3 n) {

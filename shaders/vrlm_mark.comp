@@ -1,18 +1,29 @@
 // VRLM marking: writes the Markmap (R8UI; bit 0 = needs specular, bit 1 =
-// needs diffuse) for every texel. A valid texel is visible when its surface
-// point projects inside one of the cameras
+// needs diffuse) for every valid texel, and appends each marked one to the
+// cone tracer's texel list, whose header is the indirect dispatch (so the
+// tracer's cost follows the marked count, and no pass sweeps the Markmap).
+// It runs over the list of valid texels (the TSG's surface texels, listed
+// once per TSG), not the whole lightmap. A valid texel is visible when its
+// surface point projects inside one of the cameras
 // and its distance is within the threshold of that camera's depth map (up to
 // 8 cameras: the current and predicted ones of every client):
 //   d <= d_map + u_depth_bias + d * u_depth_slope
 // (the slope covers a few depth-map pixels of surface at distance d).
-layout(local_size_x = 8, local_size_y = 8) in;
+#define LC_TEXEL_LIST_ACCESS
+#include "gi/texel_list.glsl"
+
+layout(local_size_x = 64) in;
+
+layout(std430, binding = 2) readonly buffer ValidTexels {   // valid_texels.comp
+    uint u_valid_count;
+    uint u_valid[];   // x | y << 16
+};
 
 layout(binding = 5) uniform sampler2D u_tsg_position;
 layout(binding = 20) uniform sampler2DArray u_depth_maps;   // one layer per camera, [0,1] depth
 layout(r8ui, binding = 0) uniform writeonly uimage2D u_markmap;
 layout(r8ui, binding = 1) uniform readonly uimage2D u_stale;      // 1 = diffuse out of date
 
-uniform int u_resolution;
 uniform int u_camera_count;
 uniform mat4 u_view_proj[8];
 uniform vec2 u_near_far[8];
@@ -36,21 +47,27 @@ bool visible_in(int i, vec3 p) {
 }
 
 void main() {
-    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(t, ivec2(u_resolution)))) return;
+    if (gl_GlobalInvocationID.x >= u_valid_count) return;
+    uint entry = u_valid[gl_GlobalInvocationID.x];
+    ivec2 t = ivec2(entry & 0xffffu, entry >> 16);
     vec4 pos = texelFetch(u_tsg_position, t, 0);
     uint mark = 0u;
-    if (pos.w > 0.0) {
-        if (u_all == 1) {
-            mark = 3u;
-        } else {
-            bool stale = imageLoad(u_stale, t).r != 0u;
-            bool visible = false;
-            for (int i = 0; i < u_camera_count && !visible; ++i) visible = visible_in(i, pos.xyz);
-            if (visible && u_visible_specular == 1) mark |= 1u;
-            if (visible && u_visible_diffuse == 1 && stale) mark |= 2u;
-            if (stale && t.y >= u_fill_rows.x && t.y < u_fill_rows.y) mark |= 2u;
-        }
+    if (u_all == 1) {
+        mark = 3u;
+    } else {
+        bool stale = imageLoad(u_stale, t).r != 0u;
+        bool visible = false;
+        for (int i = 0; i < u_camera_count && !visible; ++i) visible = visible_in(i, pos.xyz);
+        if (visible && u_visible_specular == 1) mark |= 1u;
+        if (visible && u_visible_diffuse == 1 && stale) mark |= 2u;
+        if (stale && t.y >= u_fill_rows.x && t.y < u_fill_rows.y) mark |= 2u;
     }
     imageStore(u_markmap, t, uvec4(mark));
+    if (mark == 0u) return;
+    uint parts = ((mark & 2u) != 0u ? 1u : 0u) | ((mark & 1u) != 0u ? 2u : 0u);
+    uint slot = atomicAdd(u_count, 1u);
+    if ((parts & 1u) != 0u) atomicAdd(u_count_diffuse, 1u);
+    if ((parts & 2u) != 0u) atomicAdd(u_count_specular, 1u);
+    u_texels[slot] = lc_pack_texel(t, parts);
+    atomicMax(u_dispatch[0], (slot + 64u) / 64u);
 }

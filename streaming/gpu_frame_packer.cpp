@@ -1,5 +1,6 @@
 #include "streaming/gpu_frame_packer.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,8 @@ void GpuFramePacker::upload_curve(const ToneCurve& curve) {
     curve.validate();
     const std::array<float, 255> mid = tone_code_midpoints(curve);
     glProgramUniform1fv(program_.id(), program_.location("u_midpoints"), 255, mid.data());
+    program_.set("u_exposure", curve.exposure);
+    program_.set("u_log_scale", static_cast<float>(255.0 / std::log1p(double(curve.exposure) * curve.white)));
     uploaded_ = curve;
     has_curve_ = true;
 }

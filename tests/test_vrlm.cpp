@@ -210,8 +210,19 @@ TEST_CASE("marking: in view, only in a predicted view, and behind an occluder", 
     plan.strategy = Strategy::CameraOnly;
     plan.mark_visible = true;
     plan.visible_specular = true;
-    b->baker->run_frame(plan, {now, now, later});
+    const FrameStats frame = b->baker->run_frame(plan, {now, now, later});
     const std::vector<std::uint8_t> marks = b->baker->marker().read_markmap();
+    // The tracer's list holds exactly the marked texels, and only surface
+    // texels are marked (the pass visits the TSG's listed surface texels).
+    std::size_t marked_in_map = 0, marked_without_surface = 0;
+    for (std::size_t i = 0; i < marks.size(); ++i) {
+        marked_in_map += marks[i] != 0;
+        marked_without_surface += marks[i] != 0 && b->positions.rgba[i * 4 + 3] <= 0.0f;
+    }
+    CHECK(frame.marked == marked_in_map);
+    CHECK(marked_without_surface == 0);
+    CHECK(b->baker->marker().valid_texels() == b->baker->tsg().count_valid());
+    CHECK(b->stats.valid_texels == b->baker->tsg().count_valid());   // the bake marks every surface texel
 
     float d0, d1, d2;
     const std::size_t in_view = texel_nearest(b->positions, {-1.5f, 0.0f, 0.0f}, &d0);          // floor before the wall

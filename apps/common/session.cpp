@@ -337,7 +337,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
 }
 
 namespace {
-const char* const kStageColumns[] = {"shadow", "tsg", "voxelize", "inject", "mipmap", "mark", "list",
+const char* const kStageColumns[] = {"shadow", "tsg", "voxelize", "inject", "mipmap", "mark",
                                      "diffuse", "bounce", "specular", "dilate", "gimap"};
 }
 

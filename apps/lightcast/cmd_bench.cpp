@@ -54,7 +54,7 @@ Series frame_series(const SessionResult& r, const std::string& name, const char*
 std::string stage_group(const std::string& stage) {
     if (stage == "voxelize" || stage == "inject" || stage == "mipmap" || stage == "shadow" || stage == "tsg")
         return "voxel update";
-    if (stage == "mark" || stage == "list") return "marking";
+    if (stage == "mark") return "marking";
     if (stage == "diffuse" || stage == "bounce") return "diffuse";
     if (stage == "specular") return "specular";
     return "dilate";

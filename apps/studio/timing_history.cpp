@@ -7,7 +7,7 @@ namespace lc {
 const char* stage_group(const std::string& stage) {
     if (stage == "voxelize" || stage == "inject" || stage == "mipmap" || stage == "shadow" || stage == "tsg")
         return "voxel update";
-    if (stage == "mark" || stage == "list") return "marking";
+    if (stage == "mark") return "marking";
     if (stage == "diffuse" || stage == "bounce") return "diffuse";
     if (stage == "specular" || stage == "specular_clients") return "specular";
     if (stage == "dilate") return "dilate";

@@ -1,7 +1,10 @@
-// Display encoding shared by native previews and the web page: exposure in
-// EV stops, clamp, sRGB transfer function.
+// Colour shared by native previews, the GI passes and the web page: BT.709
+// luminance (as the codec measures it), and the display encoding (exposure in
+// EV stops, clamp, sRGB transfer function).
 #ifndef LC_COLOR_GLSL
 #define LC_COLOR_GLSL
+
+float lc_luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
 vec3 lc_linear_to_srgb(vec3 c) {
     c = clamp(c, 0.0, 1.0);

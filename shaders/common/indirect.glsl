@@ -16,8 +16,7 @@
 // [-range, range] to [0, 1] (docs/codec.md, layout directional_l1).
 #define LC_DIRECTION_RANGE 4.0
 
-// BT.709 luminance, as the cones and the codec measure it.
-float lc_luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
+#include "common/color.glsl"   // lc_luminance
 
 vec3 lc_indirect(vec3 base_color, float metallic, vec3 n, vec3 v, vec4 lightmap) {
     vec3 diffuse = lc_diffuse_color(base_color, metallic) * lightmap.rgb;

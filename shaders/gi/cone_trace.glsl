@@ -14,6 +14,7 @@
 #define LC_MAX_CONES 32
 #endif
 
+#include "common/color.glsl"
 #include "gi/voxel_sides.glsl"
 
 layout(binding = 4) uniform sampler3D u_radiance;          // level 0, front sides
@@ -200,7 +201,7 @@ vec3 lc_trace_diffuse_directional(vec3 p, vec3 n, out float buried, out vec4 dir
         float w = u_cones[i].w * max(u_cones[i].z, 0.0);
         sum += r.rgb * w;
         weight += w;
-        float y = dot(r.rgb, vec3(0.2126, 0.7152, 0.0722));
+        float y = lc_luminance(r.rgb);
         vec3 centred = u_cones[i].xyz - vec3(0.0, 0.0, 0.5);
         solid += u_cones[i].w;
         lum += u_cones[i].w * y;
@@ -234,7 +235,7 @@ float lc_trace_specular(vec3 p, vec3 n, vec3 v, float roughness) {
     float tan_half = clamp(alpha, 0.05, 1.0);
     vec3 origin = p + n * (u_voxel_size * u_normal_offset);
     vec4 s = lc_trace_cone_from(origin, r, tan_half, u_grid_size * 1.7320508, p, n);
-    return dot(s.rgb, vec3(0.2126, 0.7152, 0.0722));
+    return lc_luminance(s.rgb);
 }
 
 // Both parts for one surface point: what the lightmap stores for a texel.

@@ -2,7 +2,8 @@
 // `lightcast serve` on builtin:cornell. Checks that the page decodes lightmap
 // frames, draws a non-blank picture, shows colour bleeding that came through
 // the stream, follows a light edit, survives a server restart (keeps drawing,
-// reconnects, decodes new frames) and logs no console errors.
+// reconnects, decodes new frames) and logs no console errors. Also loads a
+// small glTF with mirrored nodes through the page's own loader (web/js/gltf.js).
 //   node tests/web/page_test.mjs build/bin/lightcast
 import { launch, waitFor } from './browser.mjs';
 import { startServer } from './server.mjs';
@@ -13,6 +14,41 @@ if (!binary) { console.error('usage: node page_test.mjs path/to/lightcast'); pro
 const serverArgs = ['--scene', 'builtin:cornell', '--lightmap', '128', '--voxels', '64', '--fps', '20', '--token', 'page-test'];
 let failures = 0;
 const check = (ok, what) => { console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); if (!ok) failures++; };
+
+// One triangle, counter-clockwise about its +z normal, under three nodes:
+// as is, mirrored in x (the loader must swap its winding back), mirrored in x
+// and y (no net mirror: no swap). Each loaded mesh must stay counter-clockwise
+// about its normal, or the page would cull its front face.
+async function checkMirroredWinding(page) {
+  const facing = await page.evaluate(async () => {
+    const { loadGltf } = await import('./js/gltf.js');
+    const bin = new ArrayBuffer(80);
+    new Float32Array(bin, 0, 9).set([0, 0, 0, 1, 0, 0, 0, 1, 0]);
+    new Float32Array(bin, 36, 9).set([0, 0, 1, 0, 0, 1, 0, 0, 1]);
+    new Uint16Array(bin, 72, 3).set([0, 1, 2]);
+    const b64 = btoa(String.fromCharCode(...new Uint8Array(bin)));
+    const doc = {
+      asset: { version: '2.0' },
+      buffers: [{ uri: `data:application/octet-stream;base64,${b64}`, byteLength: 80 }],
+      bufferViews: [{ buffer: 0, byteOffset: 0, byteLength: 36 }, { buffer: 0, byteOffset: 36, byteLength: 36 }, { buffer: 0, byteOffset: 72, byteLength: 6 }],
+      accessors: [{ bufferView: 0, componentType: 5126, count: 3, type: 'VEC3' }, { bufferView: 1, componentType: 5126, count: 3, type: 'VEC3' },
+        { bufferView: 2, componentType: 5123, count: 3, type: 'SCALAR' }],
+      meshes: [{ primitives: [{ attributes: { POSITION: 0, NORMAL: 1, TEXCOORD_1: 0 }, indices: 2 }] }],
+      nodes: [{ mesh: 0 }, { mesh: 0, scale: [-1, 1, 1] }, { mesh: 0, scale: [-1, -1, 1] }],
+      scenes: [{ nodes: [0, 1, 2] }],
+    };
+    const gltf = await loadGltf(`data:model/gltf+json;base64,${btoa(JSON.stringify(doc))}`);
+    return gltf.meshes.map(({ positions: p, normals: n, indices: i }) => {
+      const v = (k) => [p[i[k] * 3], p[i[k] * 3 + 1], p[i[k] * 3 + 2]];
+      const [a, b, c] = [v(0), v(1), v(2)];
+      const e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]], e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+      const cross = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
+      return cross[0] * n[0] + cross[1] * n[1] + cross[2] * n[2];
+    });
+  });
+  check(facing.length === 3 && facing.every((f) => f > 0),
+    `the page's glTF loader keeps triangles counter-clockwise about their normals under mirrored nodes (${facing.map((f) => f.toFixed(2)).join(', ')})`);
+}
 
 let server = await startServer(binary, serverArgs);
 const browser = await launch({ width: 400, height: 300 });
@@ -26,6 +62,7 @@ try {
   const whole = await page.evaluate(() => window.lightcast.sample(0, 0, 1, 1));
   check(Math.max(...whole) > 10, `canvas not blank (mean RGB ${whole.map((v) => v.toFixed(1)).join(', ')})`);
 
+  await checkMirroredWinding(page);
   await checkColourBleeding(page, check);
   await checkLightEdit(page, 'page-test', check);
 
