@@ -8,9 +8,27 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <vector>
 
 namespace lc::test {
+
+// PSNR over R, G, B of two 8-bit RGBA frames: +inf when identical, -inf when
+// their sizes differ (so every lower bound fails).
+inline double psnr_rgb8(const ByteImage& a, const ByteImage& b) {
+    if (a.width != b.width || a.height != b.height || a.rgba.size() != b.rgba.size())
+        return -std::numeric_limits<double>::infinity();
+    double se = 0.0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const double d = double(a.rgba[i]) - double(b.rgba[i]);
+        se += d * d;
+        ++count;
+    }
+    const double mse = count ? se / double(count) : 0.0;
+    return mse <= 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+}
 
 struct ImageDifference {
     double mean_abs = 0.0;         // mean |a - b| over RGB, in 8-bit steps

@@ -2,6 +2,7 @@
 // layout, and the H.264 stream decoded back with libavcodec.
 #include "streaming/lightmap_codec.h"
 #include "tests/h264_decoder.h"
+#include "tests/image_compare.h"
 
 #include <catch2/catch.hpp>
 
@@ -25,6 +26,7 @@ extern "C" {
 
 using namespace lc;
 using lc::test::Decoder;
+using lc::test::psnr_rgb8;
 
 namespace {
 
@@ -70,21 +72,6 @@ std::ptrdiff_t index_of(const std::vector<int>& v, int x) {
 
 double psnr_from_mse(double mse, double peak) {
     return mse <= 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(peak * peak / mse);
-}
-
-// PSNR over R, G, B of two 8-bit RGBA frames.
-double psnr_rgb8(const ByteImage& a, const ByteImage& b) {
-    REQUIRE(a.width == b.width);
-    REQUIRE(a.height == b.height);
-    double se = 0.0;
-    std::size_t count = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        const double d = double(a.rgba[i]) - double(b.rgba[i]);
-        se += d * d;
-        ++count;
-    }
-    return psnr_from_mse(se / double(count), 255.0);
 }
 
 // PSNR over all four channels in curve space (peak 1).

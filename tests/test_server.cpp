@@ -6,6 +6,7 @@
 #include "engine/scene_loader.h"
 #include "tests/gl_fixture.h"
 #include "tests/h264_decoder.h"
+#include "tests/image_compare.h"
 #include "tests/temp_dir.h"
 #include "streaming/ws_client.h"
 
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -22,6 +24,7 @@
 using namespace lc;
 using lc::WsMessage;
 using WsTestClient = lc::WsClient;
+using lc::test::psnr_rgb8;
 
 namespace {
 
@@ -108,17 +111,6 @@ std::optional<std::string> next_text_of_type(WsTestClient& c, ServerFixture& f, 
     return std::nullopt;
 }
 
-double psnr(const ByteImage& a, const ByteImage& b) {
-    double mse = 0.0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        const double d = double(a.rgba[i]) - double(b.rgba[i]);
-        mse += d * d;
-    }
-    mse /= a.rgba.size() * 0.75;
-    return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
-}
-
 // Of the A texels (right half) where two expected frames differ clearly,
 // the share where `decoded` is closer to `own` than to `other`.
 double share_closer_to_own(const ByteImage& decoded, const ByteImage& own, const ByteImage& other, std::size_t* count) {
@@ -172,7 +164,7 @@ TEST_CASE("a client gets hello and a key frame that decodes to the lightmap", "[
     ByteImage decoded;
     REQUIRE(decoder.decode(frame->second, decoded));
     const ByteImage expected = pack_lightmap(f.server->client_lightmap(int(hello.client_id)), f.server->options().curve);
-    const double p = psnr(decoded, expected);
+    const double p = psnr_rgb8(decoded, expected);
     std::cout << "key frame " << frame->second.size() << " bytes, PSNR against the lightmap " << p << " dB\n";
     CHECK(p > 30.0);   // an atlas with hard chart edges in 4:2:0 (docs/codec.md)
 
@@ -319,7 +311,7 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
     REQUIRE(frames_b >= 1);
     REQUIRE(last_a.width == int(hello.frame_width));
     REQUIRE(last_a.height == int(hello.frame_height));
-    CHECK(psnr(last_a, last_b) == 99.0);   // one broadcast stream: bit-identical pictures
+    CHECK(psnr_rgb8(last_a, last_b) == std::numeric_limits<double>::infinity());   // one broadcast stream: bit-identical pictures
     // What they decoded is the lightmap and its gradient within codec loss:
     // the RGB half as in the view layout, the gradient at the atlas' texels
     // within a few of its 8-bit steps (4:2:0 chroma carries two of its axes).
@@ -333,7 +325,7 @@ TEST_CASE("directional specular: one stream for every client, and a camera-only 
         }
         return half;
     };
-    const double p = psnr(left_half(last_a), left_half(expected));
+    const double p = psnr_rgb8(left_half(last_a), left_half(expected));
     FloatImage direction;
     const FloatImage decoded = unpack_lightmap(last_a, f.server->options().curve, &direction);
     // A is not sent: the decoded A is the luminance of the decoded RGB, which
