@@ -29,6 +29,7 @@ add_library(lc_engine STATIC
   shader.cpp
   stage_timer.cpp
   gpu_scene.cpp
+  depth_pass.cpp
   shadow_maps.cpp
   light_set.cpp
   direct_renderer.cpp

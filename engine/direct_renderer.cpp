@@ -38,17 +38,9 @@ void DirectRenderer::draw(const Camera& camera, float aspect) {
     if (prepass) {
         // Depth of the nearest surface (cut-outs are holes, as in shading);
         // shading then runs for that surface only (LEQUAL, no depth writes).
-        if (!depth_program_.id())
-            depth_program_ = Program({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "depth_only.frag"}});
-        depth_program_.use();
-        depth_program_.set("u_view_proj", view_proj);
+        if (!depth_pass_) depth_pass_ = std::make_unique<DepthPass>();
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-        scene_.bind();
-        for (const GpuDraw& d : scene_.draws()) {
-            scene_.bind_material(depth_program_, s.materials[d.material]);
-            GpuScene::cull_as_viewers_see(s.materials[d.material]);
-            scene_.draw(d);
-        }
+        depth_pass_->draw(scene_, view_proj);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         glDepthFunc(GL_LEQUAL);
         glDepthMask(GL_FALSE);

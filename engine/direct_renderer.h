@@ -4,10 +4,13 @@
 #pragma once
 
 #include "engine/camera.h"
+#include "engine/depth_pass.h"
 #include "engine/gpu_scene.h"
 #include "engine/image_io.h"
 #include "engine/light_set.h"
 #include "engine/shader.h"
+
+#include <memory>
 
 namespace lc {
 
@@ -63,7 +66,7 @@ private:
     Program program_;   // built lazily: the GI variant and the pre-pass decide the defines
     int program_mode_ = -1;
     bool program_early_z_ = false;
-    Program depth_program_;   // built on first use
+    std::unique_ptr<DepthPass> depth_pass_;   // built on first use
 };
 
 }  // namespace lc

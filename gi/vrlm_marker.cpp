@@ -27,7 +27,6 @@ Camera camera_of_pose(const CameraPose& pose, const Scene& scene) {
 VrlmMarker::VrlmMarker(int lightmap_resolution, const MarkerOptions& options)
     : resolution_(lightmap_resolution),
       options_(options),
-      depth_program_({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "depth_only.frag"}}),
       mark_program_({{GL_COMPUTE_SHADER, "vrlm_mark.comp"}}),
       valid_program_({{GL_COMPUTE_SHADER, "valid_texels.comp"}}),
       fbo_(Framebuffer::create()),
@@ -76,9 +75,6 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
-    glDisable(GL_CULL_FACE);
-    depth_program_.use();
-    scene.bind();
     view_proj_.clear();
     near_far_.clear();
     const Scene& s = scene.scene();
@@ -89,13 +85,8 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
         near_far_.emplace_back(c.znear, c.zfar);
         glNamedFramebufferTextureLayer(fbo_.id(), GL_DEPTH_ATTACHMENT, depth_maps_.id(), 0, static_cast<GLint>(i));
         glClear(GL_DEPTH_BUFFER_BIT);
-        depth_program_.set("u_view_proj", vp);
-        for (const GpuDraw& d : scene.draws()) {
-            scene.bind_material(depth_program_, s.materials[d.material]);
-            // Texels behind a face the viewers cull are what they see.
-            GpuScene::cull_as_viewers_see(s.materials[d.material]);
-            scene.draw(d);
-        }
+        // Culled as the viewers cull: texels behind a face they cull are what they see.
+        depth_pass_.draw(scene, vp);
     }
 }
 

@@ -6,6 +6,7 @@
 // the TSG's surface texels only (listed once per TSG).
 #pragma once
 
+#include "engine/depth_pass.h"
 #include "engine/gl_objects.h"
 #include "engine/gpu_scene.h"
 #include "engine/shader.h"
@@ -52,7 +53,8 @@ private:
 
     int resolution_;
     MarkerOptions options_;
-    Program depth_program_, mark_program_, valid_program_;
+    DepthPass depth_pass_;
+    Program mark_program_, valid_program_;
     Framebuffer fbo_;
     Texture depth_maps_, markmap_;
     Buffer valid_;                     // count, then the surface texels (shaders/valid_texels.comp)
