@@ -3,7 +3,9 @@
 #include "engine/camera.h"
 #include "engine/gl_state.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace lc {
 
@@ -28,7 +30,6 @@ VrlmMarker::VrlmMarker(int lightmap_resolution, const MarkerOptions& options)
     : resolution_(lightmap_resolution),
       options_(options),
       mark_program_({{GL_COMPUTE_SHADER, "vrlm_mark.comp"}}),
-      valid_program_({{GL_COMPUTE_SHADER, "valid_texels.comp"}}),
       fbo_(Framebuffer::create()),
       markmap_(Texture::create(GL_TEXTURE_2D)),
       valid_(Buffer::create()) {
@@ -39,18 +40,24 @@ VrlmMarker::VrlmMarker(int lightmap_resolution, const MarkerOptions& options)
 }
 
 void VrlmMarker::list_valid_texels(const TexelGBuffer& tsg) {
-    const GLuint zero = 0;
-    glNamedBufferSubData(valid_.id(), 0, sizeof(zero), &zero);
-    valid_program_.use();
-    valid_program_.set("u_resolution", resolution_);
-    tsg.bind();
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, valid_.id());
-    const GLuint groups = (resolution_ + 7) / 8;
-    glDispatchCompute(groups, groups, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    GLuint count = 0;
-    glGetNamedBufferSubData(valid_.id(), 0, sizeof(count), &count);
-    valid_count_ = count;
+    // Once per TSG, on the CPU, in 8x8 tiles: neighbouring entries are
+    // neighbouring texels, so the tracer's SIMD groups, which take the marked
+    // texels in this order, trace nearby cones (an atomic append on the GPU
+    // would interleave distant tiles).
+    const int n = resolution_;
+    std::vector<float> position(static_cast<std::size_t>(n) * n * 4);
+    glGetTextureImage(tsg.position(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(position.size() * sizeof(float)),
+                      position.data());
+    std::vector<GLuint> list(1, 0);
+    for (int ty = 0; ty < n; ty += 8)
+        for (int tx = 0; tx < n; tx += 8)
+            for (int y = ty; y < std::min(n, ty + 8); ++y)
+                for (int x = tx; x < std::min(n, tx + 8); ++x)
+                    if (position[(static_cast<std::size_t>(y) * n + x) * 4 + 3] > 0.0f)
+                        list.push_back(static_cast<GLuint>(x) | (static_cast<GLuint>(y) << 16));
+    list[0] = static_cast<GLuint>(list.size() - 1);
+    glNamedBufferSubData(valid_.id(), 0, static_cast<GLsizeiptr>(list.size() * sizeof(GLuint)), list.data());
+    valid_count_ = list.size() - 1;
     valid_generation_ = tsg.generation();
     clear();   // texels that lost their surface keep no mark
 }

@@ -54,10 +54,10 @@ private:
     int resolution_;
     MarkerOptions options_;
     DepthPass depth_pass_;
-    Program mark_program_, valid_program_;
+    Program mark_program_;
     Framebuffer fbo_;
     Texture depth_maps_, markmap_;
-    Buffer valid_;                     // count, then the surface texels (shaders/valid_texels.comp)
+    Buffer valid_;                     // count, then the surface texels (x | y << 16, in 8x8 tiles)
     std::size_t valid_count_ = 0;
     std::uint64_t valid_generation_ = 0;   // the TSG run it lists (0: none yet)
     int depth_height_ = 0;

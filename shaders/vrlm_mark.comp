@@ -3,7 +3,7 @@
 // cone tracer's texel list, whose header is the indirect dispatch (so the
 // tracer's cost follows the marked count, and no pass sweeps the Markmap).
 // It runs over the list of valid texels (the TSG's surface texels, listed
-// once per TSG), not the whole lightmap. A valid texel is visible when its
+// once per TSG, in 8x8 tiles), not the whole lightmap. A valid texel is visible when its
 // surface point projects inside one of the cameras
 // and its distance is within the threshold of that camera's depth map (up to
 // 8 cameras: the current and predicted ones of every client):
@@ -14,7 +14,7 @@
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 2) readonly buffer ValidTexels {   // valid_texels.comp
+layout(std430, binding = 2) readonly buffer ValidTexels {   // VrlmMarker::list_valid_texels
     uint u_valid_count;
     uint u_valid[];   // x | y << 16
 };
