@@ -1,5 +1,8 @@
 #include "gi/dilation.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace lc {
 
 namespace {
@@ -54,6 +57,8 @@ void Dilation::run(const TexelGBuffer& tsg, GLuint buried, GLuint lightmap, int 
     StageScope stage(timer, stage_name);
     if (steps <= 0) return;
     const int levels = steps + (steps % 2);
+    // Levels live in an R8UI texture, 255 meaning "not filled".
+    if (levels > 250) throw std::invalid_argument("dilation: at most 250 steps, got " + std::to_string(steps));
     const GLuint zero[2] = {0, 0};
     glNamedBufferSubData(counts_.id(), 0, sizeof(zero), zero);
     seed_.use();
