@@ -337,8 +337,10 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
 }
 
 namespace {
+// New stages go at the end, so existing columns keep their places.
 const char* const kStageColumns[] = {"shadow", "tsg", "voxelize", "inject", "mipmap", "mark",
-                                     "diffuse", "bounce", "specular", "dilate", "gimap"};
+                                     "diffuse", "bounce", "specular", "dilate", "gimap",
+                                     "area_lights", "smooth_direction", "dilate_direction"};
 }
 
 void write_session_csv(const SessionResult& r, const std::filesystem::path& path) {

@@ -52,7 +52,8 @@ Series frame_series(const SessionResult& r, const std::string& name, const char*
 
 // The paper's groups for figure 10.
 std::string stage_group(const std::string& stage) {
-    if (stage == "voxelize" || stage == "inject" || stage == "mipmap" || stage == "shadow" || stage == "tsg")
+    if (stage == "voxelize" || stage == "inject" || stage == "mipmap" || stage == "shadow" || stage == "tsg" ||
+        stage == "area_lights")
         return "voxel update";
     if (stage == "mark") return "marking";
     if (stage == "diffuse" || stage == "bounce") return "diffuse";
