@@ -85,8 +85,7 @@ constexpr GLuint kListHeaderWords = 8;   // shaders/gi/texel_list.glsl
 }  // namespace
 
 ConeTracer::ConeTracer(int resolution, const VoxelGrid& grid)
-    : resolution_(resolution),
-      grid_(grid),
+    : grid_(grid),
       trace_program_({{GL_COMPUTE_SHADER, "cone_trace_lightmap.comp"}}),
       list_(Buffer::create()),
       buried_(Texture::create(GL_TEXTURE_2D)) {

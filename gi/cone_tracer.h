@@ -77,7 +77,6 @@ public:
     GLuint buried() const { return buried_.id(); }   // R8: 1 where every cone starts inside geometry
 
 private:
-    int resolution_;
     VoxelGrid grid_;
     Program trace_program_;
     Buffer list_;

@@ -186,10 +186,9 @@ void LightmapBaker::inject_bounce(StageTimer* timer) {
 
 std::size_t LightmapBaker::count_stale() const {
     std::vector<std::uint8_t> stale(static_cast<std::size_t>(options_.lightmap) * options_.lightmap);
-    std::vector<float> pos(stale.size() * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glGetTextureImage(stale_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, static_cast<GLsizei>(stale.size()), stale.data());
-    glGetTextureImage(tsg_.position(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(pos.size() * sizeof(float)), pos.data());
+    const std::vector<float> pos = tsg_.read_position();
     std::size_t n = 0;
     for (std::size_t i = 0; i < stale.size(); ++i) n += stale[i] && pos[i * 4 + 3] > 0.0f;
     return n;

@@ -70,9 +70,14 @@ void TexelGBuffer::bind() const {
     glBindTextureUnit(kTsgEmissionUnit, emission_.id());
 }
 
-std::size_t TexelGBuffer::count_valid() const {
+std::vector<float> TexelGBuffer::read_position() const {
     std::vector<float> data(static_cast<std::size_t>(resolution_) * resolution_ * 4);
     glGetTextureImage(position_.id(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(data.size() * sizeof(float)), data.data());
+    return data;
+}
+
+std::size_t TexelGBuffer::count_valid() const {
+    const std::vector<float> data = read_position();
     std::size_t n = 0;
     for (std::size_t i = 3; i < data.size(); i += 4) n += data[i] > 0.0f;
     return n;

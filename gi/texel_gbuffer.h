@@ -8,6 +8,9 @@
 #include "engine/shader.h"
 #include "engine/stage_timer.h"
 
+#include <cstdint>
+#include <vector>
+
 namespace lc {
 
 // Texture units the TSG is bound to for the passes that read it.
@@ -33,7 +36,9 @@ public:
     GLuint emission() const { return emission_.id(); }   // RGBA16F emitted radiance
     void bind() const;                                   // to the kTsg*Unit units
 
-    // Reads back the validity channel: texels with w > 0.
+    // Reads back position (RGBA float per texel, rows in texel order).
+    std::vector<float> read_position() const;
+    // Texels with w > 0.
     std::size_t count_valid() const;
 
 private:

@@ -45,9 +45,7 @@ void VrlmMarker::list_valid_texels(const TexelGBuffer& tsg) {
     // texels in this order, trace nearby cones (an atomic append on the GPU
     // would interleave distant tiles).
     const int n = resolution_;
-    std::vector<float> position(static_cast<std::size_t>(n) * n * 4);
-    glGetTextureImage(tsg.position(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(position.size() * sizeof(float)),
-                      position.data());
+    const std::vector<float> position = tsg.read_position();
     std::vector<GLuint> list(1, 0);
     for (int ty = 0; ty < n; ty += 8)
         for (int tx = 0; tx < n; tx += 8)

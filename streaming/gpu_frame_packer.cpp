@@ -8,21 +8,19 @@ namespace lc {
 
 GpuFramePacker::GpuFramePacker(int lightmap_size)
     : size_(lightmap_size), program_({{GL_COMPUTE_SHADER, "lightmap_pack.comp"}}), frame_(Texture::create(GL_TEXTURE_2D)) {
-    if (size_ < 16 || size_ > 4096 || size_ % 2 != 0)
-        throw std::runtime_error("lightmap codec: lightmap size " + std::to_string(size_) + " must be even and in 16..4096");
+    check_lightmap_size(size_);
     glTextureStorage2D(frame_.id(), 1, GL_RGBA8, 2 * size_, size_);
     program_.set("u_size", size_);
 }
 
 void GpuFramePacker::upload_curve(const ToneCurve& curve) {
-    if (has_curve_ && curve.exposure == uploaded_.exposure && curve.white == uploaded_.white) return;
+    if (uploaded_ && curve.exposure == uploaded_->exposure && curve.white == uploaded_->white) return;
     curve.validate();
     const std::array<float, 255> mid = tone_code_midpoints(curve);
     glProgramUniform1fv(program_.id(), program_.location("u_midpoints"), 255, mid.data());
     program_.set("u_exposure", curve.exposure);
     program_.set("u_log_scale", static_cast<float>(255.0 / std::log1p(double(curve.exposure) * curve.white)));
     uploaded_ = curve;
-    has_curve_ = true;
 }
 
 ByteImage GpuFramePacker::pack(GLuint rgb, GLuint alpha, GLuint direction, const ToneCurve& curve, FrameLayout layout) {

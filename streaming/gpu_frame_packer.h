@@ -10,6 +10,8 @@
 #include "engine/shader.h"
 #include "streaming/lightmap_codec.h"
 
+#include <optional>
+
 namespace lc {
 
 class GpuFramePacker {
@@ -31,8 +33,7 @@ private:
     int size_;
     Program program_;
     Texture frame_;   // RGBA8, 2N x N
-    ToneCurve uploaded_{};
-    bool has_curve_ = false;
+    std::optional<ToneCurve> uploaded_;   // the curve the program's uniforms hold
 };
 
 }  // namespace lc

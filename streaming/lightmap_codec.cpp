@@ -75,7 +75,7 @@ void check_size(int n, const char* what) {
 
 int checked_lightmap_size(int n, const ToneCurve& curve) {
     curve.validate();
-    check_size(n, "lightmap size");
+    check_lightmap_size(n);
     return n;
 }
 
@@ -87,6 +87,8 @@ std::uint8_t clamp_byte(double v) {
 }
 
 }  // namespace
+
+void check_lightmap_size(int n) { check_size(n, "lightmap size"); }
 
 const char* to_string(FrameLayout layout) {
     return layout == FrameLayout::DirectionalL1 ? "directional_l1" : "rgb_left_alpha_right";

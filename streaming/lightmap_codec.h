@@ -46,6 +46,10 @@ struct ToneCurve {
 // the defaults.
 ToneCurve fit_tone_curve(const FloatImage& lightmap, float headroom = 8.0f);
 
+// Throws std::runtime_error unless an N x N lightmap fits the frame layouts
+// (N even, 16..4096).
+void check_lightmap_size(int n);
+
 // The 255 linear values halfway between decoded codes: code c + 1 starts at
 // midpoints[c]. An 8-bit code is the number of midpoints <= x (x > 0; NaN
 // and x <= 0 code as 0), exactly round(255 * encode(x)) up to the rounding of
