@@ -175,7 +175,9 @@ nlohmann::json reference_stats_json(const ReferenceStats& s) {
             {"mean_luminance", s.mean_luminance},
             {"mean_std_error", s.mean_std_error},
             {"mean_relative_std_error", s.mean_relative_std_error},
-            {"rms_std_error_over_mean", s.rms_std_error_over_mean}};
+            {"rms_std_error_over_mean", s.rms_std_error_over_mean},
+            {"texels_above_target", s.texels_above_target},
+            {"above_target_share", s.above_target_share}};
 }
 
 ReferenceStats reference_stats_from_json(const nlohmann::json& j) {
@@ -203,6 +205,9 @@ ReferenceStats reference_stats_from_json(const nlohmann::json& j) {
     s.mean_std_error = j.at("mean_std_error");
     s.mean_relative_std_error = j.at("mean_relative_std_error");
     s.rms_std_error_over_mean = j.at("rms_std_error_over_mean");
+    // Absent from entries written before they were counted.
+    s.texels_above_target = j.value("texels_above_target", std::size_t(0));
+    s.above_target_share = j.value("above_target_share", 0.0);
     return s;
 }
 

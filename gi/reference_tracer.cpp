@@ -902,10 +902,18 @@ void fill_result(const std::vector<ReferenceTexel>& texels, const std::vector<Te
     st.mean_std_error = sum_se / count;
     st.rms_std_error_over_mean = st.mean_luminance > 0.0 ? std::sqrt(sum_se2 / count) / st.mean_luminance : 0.0;
     const double floor = std::max(0.01 * st.mean_luminance, 1e-30);
-    double rel = 0.0;
-    for (const TexelSamples& s : samples)
-        if (!s.buried()) rel += s.std_error() / std::max<double>(luminance(s.mean()), floor);
+    double rel = 0.0, rel_above = 0.0;
+    for (const TexelSamples& s : samples) {
+        if (s.buried()) continue;
+        const double r = s.std_error() / std::max<double>(luminance(s.mean()), floor);
+        rel += r;
+        if (st.target_rel_se > 0.0 && r > st.target_rel_se) {
+            ++st.texels_above_target;
+            rel_above += r;
+        }
+    }
     st.mean_relative_std_error = rel / count;
+    st.above_target_share = rel > 0.0 ? rel_above / rel : 0.0;
 }
 
 }  // namespace

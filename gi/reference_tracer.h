@@ -82,6 +82,12 @@ struct ReferenceStats {
     double mean_relative_std_error = 0.0;
     // sqrt(mean SE^2) / mean luminance: the noise that enters an RMSE against it.
     double rms_std_error_over_mean = 0.0;
+    // With a target: valid texels whose relative SE (as above) ended over it
+    // (most stopped at the cap; a few near it moved with the floor, which the
+    // pilot set), and their share of the mean relative SE. A large share
+    // says: raise the cap.
+    std::size_t texels_above_target = 0;
+    double above_target_share = 0.0;
     double mean_luminance = 0.0;
 };
 

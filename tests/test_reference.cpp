@@ -258,6 +258,26 @@ TEST_CASE("reference: adaptive sampling reaches the target relative SE, determin
     }
     std::cout << "  " << missed << " of " << s.valid_texels << " texels above the target\n";
     CHECK(missed <= s.valid_texels / 10);
+    // The stats count the same texels (without the 5 % slack; the image's SE
+    // is a float, so a texel right at the target may tip either way) and
+    // their share of the mean relative SE.
+    std::size_t above = 0;
+    double rel = 0.0, rel_above = 0.0;
+    for (std::size_t i = 0; i < r.valid.size(); ++i) {
+        if (!r.valid[i]) continue;
+        const float* p = &r.lightmap.rgba[4 * i];
+        const double q = p[3] / std::max(luminance(p), floor);
+        rel += q;
+        if (q > 0.05) {
+            ++above;
+            rel_above += q;
+        }
+    }
+    std::cout << "  stats: " << s.texels_above_target << " above the target, " << s.above_target_share
+              << " of the mean relative SE\n";
+    CHECK(s.texels_above_target >= missed);
+    CHECK(std::abs(double(s.texels_above_target) - double(above)) <= 2.0);
+    CHECK(s.above_target_share == Approx(rel_above / rel).margin(0.01));
     CHECK(s.mean_relative_std_error < 0.055);
 
     ReferenceOptions one_thread = o;

@@ -105,6 +105,11 @@ int run_reference_bake(const ArgParser& args, const std::string& out, int lightm
                 "%.1f s, mean relative standard error %.4f, rms SE / mean %.4f)\n",
                 out.c_str(), s.lightmap, s.lightmap, s.valid_texels, s.spp, s.spp_min, s.spp_mean, s.spp_max,
                 s.max_bounces, s.seconds, s.mean_relative_std_error, s.rms_std_error_over_mean);
+    if (s.texels_above_target)
+        std::printf("%zu texels (%.1f %%) ended above the target, most of them at --max-spp %d; they hold %.0f %% of the "
+                    "mean relative standard error (a higher --max-spp brings it down)\n",
+                    s.texels_above_target, 100.0 * double(s.texels_above_target) / double(std::max<std::size_t>(s.valid_texels, 1)),
+                    s.max_spp, 100.0 * s.above_target_share);
     return 0;
 }
 
@@ -146,7 +151,8 @@ int run_bake(int argc, char** argv) {
                 "batches of k x k stratified paths, k^2 <= N / 8", "64")
         .option("--target-rel-se", "X",
                 "--reference: more paths per texel until SE / max(Y, 1 % of the mean Y) <= X (or --max-spp)")
-        .option("--max-spp", "N", "--reference: with --target-rel-se, the most paths per texel", "4096")
+        .option("--max-spp", "N", "--reference: with --target-rel-se, the most paths per texel (texels lit only through\n"
+                "rare paths need many: docs/reference.md)", "65536")
         .option("--reference-cache", "DIR",
                 "--reference: cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"
                 "else ~/.cache/lightcast/references)")
