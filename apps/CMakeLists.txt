@@ -9,6 +9,7 @@ add_library(lc_cli STATIC
   common/experiments.cpp
   common/page_runner.cpp
   common/soak_client.cpp
+  common/stage_groups.cpp
 )
 target_link_libraries(lc_cli PUBLIC lc_gi lc_streaming)
 

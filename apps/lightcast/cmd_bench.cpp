@@ -5,6 +5,7 @@
 #include "apps/common/progress.h"
 #include "apps/common/scene_setup.h"
 #include "apps/common/session.h"
+#include "apps/common/stage_groups.h"
 #include "apps/common/svg_plot.h"
 #include "apps/lightcast/commands.h"
 #include "engine/gpu_scene.h"
@@ -50,15 +51,11 @@ Series frame_series(const SessionResult& r, const std::string& name, const char*
     return s;
 }
 
-// The paper's groups for figure 10.
-std::string stage_group(const std::string& stage) {
-    if (stage == "voxelize" || stage == "inject" || stage == "mipmap" || stage == "shadow" || stage == "tsg" ||
-        stage == "area_lights")
-        return "voxel update";
-    if (stage == "mark") return "marking";
-    if (stage == "diffuse" || stage == "bounce") return "diffuse";
-    if (stage == "specular") return "specular";
-    return "dilate";
+// The paper's groups for figure 10, which has no encode or other bar: those
+// stages count as dilate, the last of the texel passes.
+std::string figure_group(const std::string& stage) {
+    const std::string group = stage_group(stage);
+    return group == "encode" || group == "other" ? "dilate" : group;
 }
 
 }  // namespace
@@ -275,8 +272,8 @@ int run_bench(int argc, char** argv) {
         std::map<std::string, double> cpu, gpu;
         for (std::size_t f = 1; f < run.rows.size(); ++f)   // frame 0 is the scene load
             for (const auto& [name, t] : run.rows[f].stages) {
-                cpu[stage_group(name)] += t.cpu_ms;
-                gpu[stage_group(name)] += t.gpu_ms;
+                cpu[figure_group(name)] += t.cpu_ms;
+                gpu[figure_group(name)] += t.gpu_ms;
             }
         ShareBars bars;
         bars.title = cat("Per-stage share over ", share_frames, " frames: ", scene.source);

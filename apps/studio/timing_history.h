@@ -5,6 +5,7 @@
 // diffuse (+ bounce), specular, dilate, encode).
 #pragma once
 
+#include "apps/common/stage_groups.h"
 #include "gi/lightmap_baker.h"
 
 #include <deque>
@@ -13,10 +14,6 @@
 #include <vector>
 
 namespace lc {
-
-const char* stage_group(const std::string& stage);
-// The groups in display order.
-const std::vector<std::string>& stage_groups();
 
 struct FrameRecord {
     std::uint64_t frame = 0;
