@@ -1,8 +1,7 @@
 // Per-stage timings of the render server's recent frames, for the Timing
 // panel: the current frame's stages, a history of the GI total, and each
-// stage group's share over the last N frames (the paper's figure 10 groups:
-// voxel update = TSG + voxelize + inject + mipmap, marking = mark + list,
-// diffuse (+ bounce), specular, dilate, encode).
+// stage group's share over the last N frames (the groups of
+// apps/common/stage_groups.h).
 #pragma once
 
 #include "apps/common/stage_groups.h"
