@@ -67,6 +67,12 @@ LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference
     return e;
 }
 
+bool class_map_has_enclosure(const std::vector<std::uint8_t>& classes) {
+    for (std::uint8_t c : classes)
+        if (c & (kSurfaceEnclosed | kSurfaceNotEnclosed)) return true;
+    return false;
+}
+
 std::vector<ClassError> lightmap_error_by_class(const FloatImage& test, const FloatImage& reference,
                                                 const std::vector<std::uint8_t>& mask,
                                                 const std::vector<std::uint8_t>& classes,

@@ -25,24 +25,35 @@ struct LightmapErrorOptions {
 
 // Per-texel surface classes, as bits of one byte (0 = no surface):
 // orientation from the texel's normal (up: normal.y > 0.7, down: < -0.7,
-// vertical: the rest) and exposure (exterior: most of the texel's hemisphere
-// sees out of the scene; interior: the rest). gi/reference_tracer computes them.
+// vertical: the rest), exposure (exterior: most of the texel's hemisphere
+// sees out of the scene; interior: the rest) and enclosure (enclosed: most of
+// the hemisphere meets a surface within one voxel of the default grid, the
+// distance the cone tracer's cones skip, so it cannot see such an enclosure,
+// e.g. the inside of a part modelled inside out; not enclosed: the rest).
+// gi/reference_tracer computes them.
 enum SurfaceClass : std::uint8_t {
     kSurfaceUp = 1,
     kSurfaceDown = 2,
     kSurfaceVertical = 4,
     kSurfaceInterior = 8,
     kSurfaceExterior = 16,
+    kSurfaceEnclosed = 32,
+    kSurfaceNotEnclosed = 64,
 };
 struct SurfaceClassName {
     SurfaceClass bit;
     const char* name;
 };
-inline constexpr std::array<SurfaceClassName, 5> kSurfaceClasses{{{kSurfaceUp, "up"},
+inline constexpr std::array<SurfaceClassName, 7> kSurfaceClasses{{{kSurfaceUp, "up"},
                                                                   {kSurfaceDown, "down"},
                                                                   {kSurfaceVertical, "vertical"},
                                                                   {kSurfaceInterior, "interior"},
-                                                                  {kSurfaceExterior, "exterior"}}};
+                                                                  {kSurfaceExterior, "exterior"},
+                                                                  {kSurfaceEnclosed, "enclosed"},
+                                                                  {kSurfaceNotEnclosed, "not_enclosed"}}};
+// Class maps written before the enclosure bits existed have neither on any
+// texel: such a map should be derived again from the scene.
+bool class_map_has_enclosure(const std::vector<std::uint8_t>& classes);
 
 struct LightmapError {
     std::size_t compared = 0;        // masked texels where both values are finite
@@ -66,7 +77,7 @@ struct LightmapError {
 };
 
 struct ClassError {
-    const char* name;   // "up", "down", "vertical", "interior", "exterior"
+    const char* name;   // kSurfaceClasses' names
     LightmapError error;
 };
 

@@ -1,6 +1,7 @@
 #include "gi/reference_cache.h"
 
 #include "engine/log.h"
+#include "gi/lightmap_error.h"
 
 #include <cstdlib>
 #include <fstream>
@@ -258,6 +259,17 @@ ReferenceResult acquire_reference(const Scene& atlased, const ReferenceOptions& 
     const std::string key = reference_cache_key(atlased, options);
     if (auto hit = cache.load(key)) {
         log_info("reference: cache hit ", cache.image_path(key).string());
+        if (!class_map_has_enclosure(hit->classes)) {
+            // An entry from before the enclosure classes: derive them again (rays only, no paths).
+            hit->classes = reference_surface_classes(atlased, options.lightmap);
+            try {
+                write_atomically(cache.classes_path(key), [&](const std::filesystem::path& p) {
+                    write_class_map(p, hit->classes, options.lightmap);
+                });
+            } catch (const std::exception& e) {
+                log_warn("reference cache: cannot update ", cache.classes_path(key).string(), ": ", e.what());
+            }
+        }
         return std::move(*hit);
     }
     log_info("tracing reference ", what, " (cached to ", cache.image_path(key).string(), ")");

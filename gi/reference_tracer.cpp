@@ -6,6 +6,7 @@
 #include "engine/atlas_raster.h"
 #include "engine/log.h"
 #include "gi/lightmap_error.h"
+#include "gi/voxel_grid.h"
 
 #include <embree3/rtcore.h>
 #include <glm/gtc/constants.hpp>
@@ -474,10 +475,11 @@ public:
         return r;
     }
 
-    // Rays from `origin` along `dir` that leave the scene (alpha masks let rays through).
-    bool escapes(glm::vec3 origin, glm::vec3 dir) {
+    // Rays from `origin` along `dir` that meet no surface within `distance`
+    // (kInf: that leave the scene; alpha masks let rays through).
+    bool escapes(glm::vec3 origin, glm::vec3 dir, float distance = kInf) {
         RTCRay ray;
-        set_ray(ray, origin, dir, kInf);
+        set_ray(ray, origin, dir, distance);
         rtcOccluded1(rays_.get(), &ctx_, &ray);
         return ray.tfar >= 0.0f;
     }
@@ -691,22 +693,27 @@ int thread_count(int requested) {
 // unit square) for the exterior test: the same for every texel.
 constexpr int kEscapeRays = 32;
 
-std::uint8_t surface_class(PathTracer& tracer, const ReferenceTexel& t, glm::vec3 origin) {
+// `enclosure`: one voxel of the default grid, the distance cones skip.
+std::uint8_t surface_class(PathTracer& tracer, const ReferenceTexel& t, glm::vec3 origin, float enclosure) {
     const std::uint8_t orientation = t.normal.y > 0.7f ? kSurfaceUp : t.normal.y < -0.7f ? kSurfaceDown : kSurfaceVertical;
-    int escaped = 0;
+    int escaped = 0, near = 0;
     for (int i = 0; i < kEscapeRays; ++i) {
         const float u1 = (i + 0.5f) / kEscapeRays, u2 = std::fmod(i * 0.6180339887f, 1.0f);
-        escaped += tracer.escapes(origin, cosine_direction(t.normal, u1, u2));
+        const glm::vec3 dir = cosine_direction(t.normal, u1, u2);
+        escaped += tracer.escapes(origin, dir);
+        near += !tracer.escapes(origin, dir, enclosure);
     }
-    return orientation | (2 * escaped > kEscapeRays ? kSurfaceExterior : kSurfaceInterior);
+    return orientation | (2 * escaped > kEscapeRays ? kSurfaceExterior : kSurfaceInterior) |
+           (2 * near > kEscapeRays ? kSurfaceEnclosed : kSurfaceNotEnclosed);
 }
 
-std::vector<std::uint8_t> classify_texels(const std::vector<TexelJob>& jobs, int resolution, int threads,
+std::vector<std::uint8_t> classify_texels(const Scene& scene, const std::vector<TexelJob>& jobs, int resolution, int threads,
                                           const std::function<PathTracer()>& make_tracer) {
     std::vector<std::uint8_t> classes(std::size_t(resolution) * resolution, 0);
+    const float enclosure = fit_voxel_grid(scene.bounds(), VoxelGrid{}.resolution).voxel_size();
     parallel_for(jobs.size(), 256, threads, "classes", nullptr, make_tracer, [&](PathTracer& tracer, std::size_t i) {
         const ReferenceTexel& t = *jobs[i].texel;
-        classes[std::size_t(t.y) * resolution + t.x] = surface_class(tracer, t, jobs[i].origin);
+        classes[std::size_t(t.y) * resolution + t.x] = surface_class(tracer, t, jobs[i].origin, enclosure);
     });
     return classes;
 }
@@ -953,7 +960,7 @@ ReferenceResult trace_reference(const Scene& scene, const ReferenceOptions& opti
     std::vector<TexelSamples> samples = pilot_pass(sampling, n);
     if (options.target_rel_se > 0.0 && st.max_spp > options.spp) converge_pass(sampling, samples);
     fill_result(texels, samples, result);
-    result.classes = classify_texels(jobs, n, st.threads, make_tracer);
+    result.classes = classify_texels(scene, jobs, n, st.threads, make_tracer);
     if (st.non_finite_samples) log_warn("reference tracer: dropped ", st.non_finite_samples, " non-finite path samples");
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
@@ -966,7 +973,7 @@ std::vector<std::uint8_t> reference_surface_classes(const Scene& scene, int reso
     const std::vector<PunctualLight> no_lights;
     const ReferenceOptions options;
     const float eps = ray_epsilon_impl(scene);
-    return classify_texels(texel_jobs(scene, texels, eps), resolution, thread_count(0),
+    return classify_texels(scene, texel_jobs(scene, texels, eps), resolution, thread_count(0),
                            [&] { return PathTracer(rays, emitters, no_lights, options, eps); });
 }
 

@@ -12,6 +12,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 
@@ -285,7 +286,7 @@ TEST_CASE("reference: adaptive sampling reaches the target relative SE, determin
     CHECK(trace_reference(scene, one_thread).lightmap.rgba == r.lightmap.rgba);
 }
 
-TEST_CASE("reference: surface classes (up, down, vertical; interior, exterior)", "[reference-gt]") {
+TEST_CASE("reference: surface classes (up, down, vertical; interior, exterior; enclosed)", "[reference-gt]") {
     Scene scene;
     Material grey;
     grey.base_color = glm::vec4(0.5f);
@@ -295,23 +296,46 @@ TEST_CASE("reference: surface classes (up, down, vertical; interior, exterior)",
     for (glm::vec3& n : box.normals) n = -n;   // seen from inside: closed, so interior
     scene.meshes.push_back(box);
     scene.meshes.push_back(MeshBuilder("plane", 0).quad({4, -3, 6}, {8, -3, 6}, {8, -3, 2}, {4, -3, 2}).build());
+    // A cushion modelled inside out, thinner than a voxel of the default grid
+    // (9 / 126 here): its faces look into it, and its texels are enclosed.
+    Mesh cushion = MeshBuilder("cushion", 0).box({-0.5f, 1.0f, -0.5f}, {0.5f, 1.03f, 0.5f}, 0.0f, true).build();
+    for (std::size_t t = 0; t + 2 < cushion.indices.size(); t += 3) std::swap(cushion.indices[t + 1], cushion.indices[t + 2]);
+    for (glm::vec3& n : cushion.normals) n = -n;
+    scene.meshes.push_back(cushion);
     scene = atlased(scene, 64);
     const std::vector<std::uint8_t> classes = reference_surface_classes(scene, 64);
-    std::size_t wrong = 0, counted = 0;
+    std::size_t wrong = 0, counted = 0, cushion_texels = 0;
     for (const ReferenceTexel& t : reference_texels(scene, 64)) {
         const std::uint8_t c = classes[std::size_t(t.y) * 64 + t.x];
         std::uint8_t expected = 0;
-        if (t.mesh == 1) expected = kSurfaceUp | kSurfaceExterior;
+        if (t.mesh == 1) expected = kSurfaceUp | kSurfaceExterior | kSurfaceNotEnclosed;
+        else if (t.mesh == 2 && std::abs(t.normal.y) > 0.9f) {
+            expected = (t.normal.y > 0 ? kSurfaceUp : kSurfaceDown) | kSurfaceInterior | kSurfaceEnclosed;
+            ++cushion_texels;
+        } else if (t.mesh == 2) continue;   // its rim, 3 cm high
         else if (t.position.y < 1e-3f) expected = kSurfaceUp | kSurfaceInterior;
         else if (t.position.y > 2.0f - 1e-3f) expected = kSurfaceDown | kSurfaceInterior;
         else if (std::abs(t.normal.y) < 0.5f) expected = kSurfaceVertical | kSurfaceInterior;
         else continue;   // an edge texel of a wall with a floor or ceiling normal
+        // The room's texels are not enclosed, but for those within a voxel or
+        // two of a second wall (its edges), which may go either way.
+        if (t.mesh == 0) {
+            std::array<float, 6> to_plane{1.0f - t.position.x, 1.0f + t.position.x, 1.0f - t.position.z,
+                                          1.0f + t.position.z, t.position.y, 2.0f - t.position.y};
+            std::sort(to_plane.begin(), to_plane.end());   // [0]: its own wall
+            if (to_plane[1] < 0.15f) continue;
+            expected |= kSurfaceNotEnclosed;
+        }
         wrong += c != expected;
         ++counted;
     }
-    std::cout << "surface classes: " << wrong << " of " << counted << " texels not as expected\n";
+    std::cout << "surface classes: " << wrong << " of " << counted << " texels not as expected (" << cushion_texels
+              << " on the inside-out cushion)\n";
     CHECK(counted > 1000);
+    CHECK(cushion_texels > 20);
     CHECK(wrong == 0);
+    CHECK(class_map_has_enclosure(classes));
+    CHECK_FALSE(class_map_has_enclosure(std::vector<std::uint8_t>{0, kSurfaceUp | kSurfaceInterior}));
     // Classes exactly on the surface texels.
     std::size_t classified = 0;
     for (std::uint8_t c : classes) classified += c != 0;
@@ -555,7 +579,7 @@ TEST_CASE("lightmap_error: exact numbers on hand-made images", "[reference-gt]")
     const std::vector<std::uint8_t> classes = {kSurfaceUp | kSurfaceExterior, kSurfaceDown | kSurfaceInterior,
                                                kSurfaceVertical | kSurfaceInterior, kSurfaceUp};
     const std::vector<ClassError> by_class = lightmap_error_by_class(vct, ref, mask, classes);
-    REQUIRE(by_class.size() == 5);
+    REQUIRE(by_class.size() == kSurfaceClasses.size());
     auto find = [&](const char* name) {
         for (const ClassError& c : by_class)
             if (std::string(c.name) == name) return c.error;

@@ -2,6 +2,7 @@
 // when anything that determines the reference changes.
 #include "engine/atlas.h"
 #include "engine/scene_loader.h"
+#include "gi/lightmap_error.h"
 #include "gi/reference_cache.h"
 
 #include <catch2/catch.hpp>
@@ -83,6 +84,16 @@ TEST_CASE("reference cache: hit on identical input, miss when a light, material 
     CHECK(hit->stats.mean_relative_std_error == traced.stats.mean_relative_std_error);
     CHECK(hit->stats.spp_mean == traced.stats.spp_mean);
     CHECK(acquire_reference(scene, options, dir.path).lightmap.rgba == traced.lightmap.rgba);
+
+    // An entry whose class map predates the enclosure classes: a hit derives
+    // them again and rewrites the map.
+    REQUIRE(class_map_has_enclosure(traced.classes));
+    std::vector<std::uint8_t> old_classes = traced.classes;
+    for (std::uint8_t& c : old_classes) c &= std::uint8_t(~(kSurfaceEnclosed | kSurfaceNotEnclosed));
+    write_class_map(cache.classes_path(key), old_classes, options.lightmap);
+    CHECK(cache.load(key)->classes == old_classes);
+    CHECK(acquire_reference(scene, options, dir.path).classes == traced.classes);
+    CHECK(cache.load(key)->classes == traced.classes);
 
     CHECK_FALSE(cache.load(reference_cache_key(brighter, options)));
     CHECK_FALSE(cache.load(reference_cache_key(redder, options)));

@@ -30,12 +30,15 @@ std::optional<std::vector<std::uint8_t>> surface_classes(const ArgParser& args, 
         return reference_surface_classes(scene, size);
     }
     const std::filesystem::path beside = class_map_path(ref_path);
-    if (std::filesystem::exists(beside)) return read_class_map(beside, size);
-    return std::nullopt;
+    if (!std::filesystem::exists(beside)) return std::nullopt;
+    std::vector<std::uint8_t> classes = read_class_map(beside, size);
+    if (!class_map_has_enclosure(classes))
+        log_warn(beside.string(), " predates the enclosed / not_enclosed classes; give --scene to derive them");
+    return classes;
 }
 
 void print_error(const char* what, const LightmapError& e) {
-    std::printf("%-9s %7zu texels: RMSE %.6g (%.4f of the mean %.6g; noise-corrected %.6g, %.4f), mean relative error "
+    std::printf("%-12s %7zu texels: RMSE %.6g (%.4f of the mean %.6g; noise-corrected %.6g, %.4f), mean relative error "
                 "%.4f, max %.6g, bias %+.6g, mean ratio %.4f\n",
                 what, e.compared, e.rmse, e.relative_rmse, e.mean_reference, e.rmse_noise_corrected,
                 e.relative_rmse_noise_corrected, e.mean_relative, e.max_abs, e.bias, e.mean_ratio);
@@ -50,8 +53,9 @@ int run_bench_error(int argc, char** argv) {
                    "the texels where the reference holds a value (its A >= 0): RMSE, the RMSE with the\n"
                    "reference's own noise taken out (A = its SE), mean relative error (denominator\n"
                    "max(reference, floor), floor = FRACTION x mean reference), max error, bias, mean ratio;\n"
-                   "and the same per surface class (up, down, vertical; interior, exterior) when the classes\n"
-                   "are known: from --scene (with the scene flags of the bakes), else REF.classes.png.");
+                   "and the same per surface class (up, down, vertical; interior, exterior; enclosed,\n"
+                   "not_enclosed: docs/reference.md) when the classes are known: from --scene (with the\n"
+                   "scene flags of the bakes), else REF.classes.png.");
     add_scene_options(args);
     args.option("--vct", "LM.exr", "the lightmap to measure ('lightcast bake --out')")
         .option("--reference", "REF.exr", "the reference ('lightcast bake --reference --out')")

@@ -94,7 +94,8 @@ SweepReference reference_from_file(const std::string& path, const Scene& atlased
     if (r.lightmap.width != n || r.lightmap.height != n)
         throw UsageError(cat(path, " is ", r.lightmap.width, "x", r.lightmap.height, " but --lightmap is ", n));
     const std::filesystem::path beside = class_map_path(path);
-    r.classes = std::filesystem::exists(beside) ? read_class_map(beside, n) : reference_surface_classes(atlased, n);
+    if (std::filesystem::exists(beside)) r.classes = read_class_map(beside, n);
+    if (!class_map_has_enclosure(r.classes)) r.classes = reference_surface_classes(atlased, n);   // none, or an old map
     r.info = {{"file", path}};
     return r;
 }
@@ -119,7 +120,7 @@ int run_bench_sweep(int argc, char** argv) {
                    "time of --frames camera-move frames (UpdateScheduler + run_frame), error against the\n"
                    "reference (RMSE, relative RMSE, both also with the reference's noise taken out, mean\n"
                    "relative error, mean ratio over the reference's valid texels, in all and per surface class:\n"
-                   "up, down, vertical, interior, exterior) and\n"
+                   "up, down, vertical, interior, exterior, enclosed, not_enclosed) and\n"
                    "SSIM of a rendered view (indirect AOV and combined, diffuse part only: A = 0 in both) lit\n"
                    "by the point's lightmap against the same view lit by the reference. CRF points: bytes per\n"
                    "key / P frame of the default lightmap and the error of the tone-curve + 8-bit + 4:2:0\n"
