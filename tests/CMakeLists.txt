@@ -130,6 +130,10 @@ add_test(NAME cli.serve.gpu-lost
          COMMAND ${CMAKE_COMMAND} -DEXPECT=fail -DREGEX=GPU.context.was.lost.*restart -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.cmake
                  -- ${LC} serve --lightmap 32 --voxels 16 --port 0)
 set_tests_properties(cli.serve.gpu-lost PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIGHTCAST_FAULTS=gl-context-lost@5")
+# serve's default scene folder under /tmp goes when it exits.
+add_test(NAME cli.serve.scene-dir-removed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_scene_dir.sh ${LC})
+set_tests_properties(cli.serve.scene-dir-removed PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless"
+                     PASS_REGULAR_EXPRESSION "served and removed on SIGTERM: ok" TIMEOUT 300)
 cli_test(error.bad-backend fail "unknown GL backend 'vulkan'" ${LC} render --gl vulkan --out ${CLI_OUT}/x.png)
 
 # A real window: GLFW under Xvfb.

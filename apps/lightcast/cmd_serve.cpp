@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 namespace lc {
 namespace {
@@ -109,7 +110,8 @@ int run_serve(int argc, char** argv) {
     o.network.tls_key = args.get_or("--tls-key", "");
     o.network.web_root = args.require("--web-root");
     std::string scene_dir = args.require("--scene-dir");
-    if (scene_dir == "(a fresh temporary folder)") scene_dir = fresh_scene_dir("serve");
+    std::optional<ScopedSceneDir> temporary_scene_dir;   // removed when serve returns (not after a crash)
+    if (scene_dir == "(a fresh temporary folder)") scene_dir = temporary_scene_dir.emplace("serve").path.string();
     o.network.scene_root = scene_dir;
 
     Scene scene = load_scene_from_args(args);
@@ -120,6 +122,7 @@ int run_serve(int argc, char** argv) {
     std::signal(SIGTERM, on_signal);
     log_info("computing the first lightmap (", o.bake.lightmap, "x", o.bake.lightmap, ", ", o.bake.voxels, "^3 voxels)...");
     RenderServer server(scene, o);
+    log_info("the atlased scene is in ", scene_dir, temporary_scene_dir ? " (removed on exit)" : "");
 
     std::printf("lightcast serving %s on %s://%s:%d/ (WebSocket /ws, status /status, metrics /metrics); Ctrl-C stops\n",
                 scene.source.c_str(), o.network.tls_cert.empty() ? "http" : "https", o.network.bind.c_str(),

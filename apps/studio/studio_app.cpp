@@ -67,7 +67,7 @@ StudioApp::StudioApp(StudioOptions options, Scene scene) : options_(std::move(op
     panels_.push_back(make_voxels_panel());
     panels_.push_back(make_timing_panel());
 
-    if (options_.serve_port) scene_root_ = fresh_scene_dir("studio");
+    if (options_.serve_port) scene_root_.emplace("studio");
     AtlasStats atlas;
     Scene atlased = atlas_for_studio(scene, options_.bake.lightmap, &atlas);
     session_ = std::make_unique<StudioSession>(std::move(atlased), atlas, settings_for(options_.bake));
@@ -104,7 +104,7 @@ SessionSettings StudioApp::settings_for(const BakeOptions& bake) const {
         s.network.bind = options_.bind;
         s.network.port = *options_.serve_port;
         s.network.web_root = options_.web_root;
-        s.network.scene_root = scene_root_;
+        s.network.scene_root = scene_root_->path.string();
     }
     return s;
 }

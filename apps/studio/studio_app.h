@@ -5,6 +5,7 @@
 // step, the panels, the 3D view, ImGui.
 #pragma once
 
+#include "apps/common/scene_setup.h"
 #include "apps/studio/orbit_camera.h"
 #include "apps/studio/panels/panel.h"
 #include "apps/studio/studio_layout.h"
@@ -15,6 +16,7 @@
 #include "engine/gl_context.h"
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,7 +52,7 @@ private:
 
     StudioOptions options_;
     std::unique_ptr<GlContext> context_;   // first: destroyed after every GL object below
-    std::string scene_root_;
+    std::optional<ScopedSceneDir> scene_root_;   // --serve: the atlased scene it serves, removed on exit
     Scene source_;                         // the current scene as loaded (not atlased)
     std::unique_ptr<StudioSession> session_;
     OrbitCamera camera_;
