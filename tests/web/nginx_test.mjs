@@ -6,6 +6,8 @@
 // Exits 77 (ctest: skipped) where nginx is not installed.
 //   node tests/web/nginx_test.mjs path/to/lightcast
 import { spawn, spawnSync } from 'node:child_process';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { launch, waitFor } from './browser.mjs';
@@ -21,8 +23,10 @@ if (!hasNginx) {
 let failures = 0;
 const check = (ok, what) => { console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); if (!ok) failures++; };
 
+// Its logs and nginx.conf, removed at the end unless a check failed.
+const runDir = mkdtempSync(join(tmpdir(), 'lightcast-nginx-test-'));
 const child = spawn(join(root, 'scripts', 'serve-many'),
-                    ['--port', '0', '--binary', binary, 'cornell=builtin:cornell', 'glossy=builtin:cornell-glossy',
+                    ['--port', '0', '--run-dir', runDir, '--binary', binary, 'cornell=builtin:cornell', 'glossy=builtin:cornell-glossy',
                      '--', '--lightmap', '64', '--voxels', '32', '--fps', '20'],
                     { env: { ...process.env, EGL_PLATFORM: process.env.EGL_PLATFORM || 'surfaceless' }, stdio: ['ignore', 'pipe', 'pipe'] });
 let log = '';
@@ -74,6 +78,7 @@ try {
   check(end !== null && end.code === 0, `SIGTERM stops serve-many, its servers and nginx (exit ${end ? end.code : 'none in 20 s'})`);
   if (end === null) child.kill('SIGKILL');
 }
-if (failures) console.log(log);
+if (failures) console.log(`${log}\nlogs and nginx.conf kept in ${runDir}`);
+else rmSync(runDir, { recursive: true, force: true });
 console.log(failures ? `${failures} check(s) failed` : 'all nginx checks passed');
 process.exit(failures ? 1 : 0);
