@@ -76,15 +76,19 @@ TEST_CASE("furnace: cones in a closed emitting box gather its emission", "[gi][b
     REQUIRE(b->stats.nan_texels == 0);
     const glm::dvec3 e = test::mean_irradiance(*b, [](glm::vec3) { return true; });
     std::cout << "furnace: gathered " << e.g << " of emission 0.25\n";
-    // Slack: about 6 % is lost where coarse cells blur the box's edges and
-    // corners (measured 0.235; 0.194 before the opacity fixes).
+    // Slack: about 7 % is lost where coarse cells blur the box's edges and
+    // corners (measured 0.232; 0.194 before the opacity fixes).
     CHECK(e.g == Approx(0.25).epsilon(0.10));
 }
 
 // A slab thinner than a voxel, sunlit from above, over a floor: the floor
 // under it sees only the slab's dark underside (and light from around its
 // edges). A voxel holding both faces of the slab sent the top's light both
-// ways; each side of such a voxel now has its own radiance.
+// ways; each side of such a voxel now has its own radiance. Then coarse
+// samples took the colour of a lit face seen edge-on in one axis volume
+// nearly as much as that of the face that stops the ray (4.8 % of the top's
+// radiance here at one bounce; now the colour follows each axis's share of
+// the optical depth: 1.0 %).
 TEST_CASE("a thin sunlit slab does not light the floor under it with its top side's light", "[gi][bias]") {
     Scene scene;
     scene.materials = {plain({0.7f, 0.7f, 0.7f})};
@@ -96,8 +100,15 @@ TEST_CASE("a thin sunlit slab does not light the floor under it with its top sid
     ro.lightmap = size;
     ro.spp = 256;
     ro.seed = 3;
+    // One bounce on both sides: the floor under the slab sees only the
+    // slab's underside, which the sun does not light, and the lit floor
+    // around it edge-on: the truth is 0, and whatever the cones gather there
+    // leaked through the slab or in from the lit floor's edge.
+    ro.max_bounces = 1;
     const ReferenceResult ref = test::reference_for(scene, ro);
-    auto b = test::bake_scene(scene, bake_options(size, 64));
+    BakeOptions one_bounce = bake_options(size, 64);
+    one_bounce.bounces = 1;
+    auto b = test::bake_scene(scene, one_bounce);
     REQUIRE(b->stats.nan_texels == 0);
     auto under = [](glm::vec3 p) { return std::abs(p.y) < 1e-3f && std::abs(p.x) < 1.0f && std::abs(p.z) < 1.0f; };
     const double vct = test::mean_irradiance(*b, under).g;
@@ -114,6 +125,7 @@ TEST_CASE("a thin sunlit slab does not light the floor under it with its top sid
     const double truth = sum / double(n);
     const double top = 0.7 * 3.0 / 3.14159265;   // the slab top's radiance
     std::cout << "thin slab: floor under it VCT " << vct << ", reference " << truth << " (slab top radiance " << top << ")\n";
+    CHECK(truth < 1e-4 * top);
     CHECK(vct < truth + 0.02 * top);
 }
 
@@ -159,10 +171,12 @@ TEST_CASE("a thin sunlit shell does not light the closed room inside it", "[gi][
 // of unequal size (the dark one 11 voxels wide), the wall off the voxel grid,
 // three bounces. The dark room can receive nothing. The issue's target, 2 %
 // of the lit room's indirect light from 4 voxels up, is met by the "[leak]"
-// layout (0.5-0.6 %) but not here: measured 4.5 % / 3.3 % (4.3 / 6.1
-// voxels), most of it on the dark room's far end wall, the scene's boundary
-// (0.5 % next to the dividing wall); the old shaders leaked 44 % / 39 %.
-// The bound is a guard against a return of that leak (docs/gi.md).
+// layout (0.4 %) and here at 6.1 voxels (2.0 %), not at 4.3 (2.8 %). Most of
+// what was left (4.5 % / 3.3 %) came in through coarse samples that took the
+// colour of the wall's lit face seen edge-on in an axis volume across the
+// ray; their colour now follows each axis's share of the optical depth.
+// The first shaders leaked 44 % / 39 %. The bound fails on the 4.5 %
+// (docs/gi.md).
 TEST_CASE("light hardly leaks into a closed side room through a 4-6 voxel wall", "[gi][bias][leak]") {
     const int voxels = 64;
     const glm::vec3 lo(-3.0f, 0.0f, -1.2f), hi(1.5f, 2.4f, 1.2f);
@@ -190,6 +204,6 @@ TEST_CASE("light hardly leaks into a closed side room through a 4-6 voxel wall",
         std::cout << "side room behind a " << thickness_voxels << "-voxel wall: lit " << lit << ", dark " << dark
                   << ", leak ratio " << dark / lit << "\n";
         CHECK(lit > 0.0);
-        CHECK(dark < 0.05 * lit);
+        CHECK(dark < 0.035 * lit);
     }
 }

@@ -96,17 +96,25 @@ vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
     vec4 x = lc_sample_aniso(0, dir.x < 0.0, uvw, level);
     vec4 y = lc_sample_aniso(1, dir.y < 0.0, uvw, level);
     vec4 z = lc_sample_aniso(2, dir.z < 0.0, uvw, level);
-    // Radiance blends by dir^2. Opacity does not: each axis volume's
-    // transmittance is what a ray along that axis keeps, and a ray crossing
-    // a wall obliquely crosses it along every axis at once, so transmittances
-    // combine as a weighted geometric mean. (The arithmetic mean left a wall
-    // crossed at 45 degrees half transparent: cones in a closed box lost a
-    // third of the light they should gather.)
+    // Each axis volume's transmittance is what a ray along that axis keeps,
+    // and a ray crossing a wall obliquely crosses it along every axis at once,
+    // so transmittances combine as a weighted geometric mean: optical depths
+    // add, tau = sum w_i sigma_i with sigma_i = -ln(1 - alpha_i). (The
+    // arithmetic mean left a wall crossed at 45 degrees half transparent:
+    // cones in a closed box lost a third of the light they should gather.)
+    // The colour is that medium's: each axis's own colour weighted by its
+    // part of the optical depth, w_i sigma_i. Weighted by w_i alpha_i instead,
+    // a lit face seen edge-on in one axis volume (opaque in 1/16 of its
+    // columns) counted nearly as much as the dark face that stops the ray in
+    // another: light leaked through walls (a side room behind a 4.3-voxel
+    // wall got 4.5 % of the lit room's light, now 2.8 %).
     vec3 t = max(vec3(1.0) - vec3(x.a, y.a, z.a), vec3(1e-4));
-    float alpha = 1.0 - exp(dot(w, log(t)));
-    float mean_alpha = dot(w, vec3(x.a, y.a, z.a));
-    vec3 rgb = w.x * x.rgb + w.y * y.rgb + w.z * z.rgb;
-    vec4 coarse = vec4(mean_alpha > 1e-6 ? rgb * (alpha / mean_alpha) : vec3(0.0), alpha);
+    vec3 depth = -w * log(t);
+    float tau = depth.x + depth.y + depth.z;
+    float alpha = 1.0 - exp(-tau);
+    vec3 rgb = depth.x * (x.a > 1e-6 ? x.rgb / x.a : vec3(0.0)) + depth.y * (y.a > 1e-6 ? y.rgb / y.a : vec3(0.0)) +
+               depth.z * (z.a > 1e-6 ? z.rgb / z.a : vec3(0.0));
+    vec4 coarse = vec4(tau > 1e-6 ? rgb * (alpha / tau) : vec3(0.0), alpha);
     return lod < 1.0 ? mix(lc_sample_base(uvw, dir), coarse, lod) : coarse;
 }
 
