@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -63,8 +64,11 @@ std::string interior_light(const std::string& spec) {
     const Bounds b = s.bounds();
     const glm::vec3 c = b.center() + glm::vec3(0.0f, 0.25f * (b.max.y - b.min.y), 0.0f);
     const float d = 0.5f * b.radius();
+    // A centre at 0 up to float rounding prints as 0 (Sibenik's z was -9.5e-7):
+    // the same light as a command typed from the docs, so the same cached reference.
+    auto snap = [&](float v) { return std::abs(v) < 1e-6f * d ? 0.0f : v; };
     std::ostringstream o;
-    o << "point pos=" << c.x << "," << c.y << "," << c.z << " intensity=" << 4.0f * d * d;
+    o << "point pos=" << snap(c.x) << "," << snap(c.y) << "," << snap(c.z) << " intensity=" << 4.0f * d * d;
     return o.str();
 }
 
