@@ -59,7 +59,8 @@ void LightmapBaker::inject(StageTimer* timer) {
     reflected_sums_.clear();
 }
 
-void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer) {
+void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, std::size_t listed,
+                                 StageTimer* timer) {
     // Directional specular comes with the diffuse cones; View mode traces A
     // for the eye in a pass of its own.
     const GLuint direction = directional() ? traced_direction_.id() : 0;
@@ -77,7 +78,9 @@ void LightmapBaker::trace_listed(const glm::vec3& camera_position, bool all_texe
                     options_.cones, timer, "specular");
     dilation_.run(tsg_, tracer_.buried(), lightmap_.id(), options_.dilate, timer);
     if (direction) {
-        direction_smoothing_.run(tsg_, tracer_.buried(), direction, direction_.id(), options_.direction_smoothing, timer);
+        // A partial list changed u only around its texels.
+        direction_smoothing_.run(tsg_, tracer_.buried(), direction, direction_.id(), options_.direction_smoothing, timer,
+                                 all_texels ? 0 : tracer_.texel_list(), listed);
         dilation_.run(tsg_, tracer_.buried(), direction_.id(), options_.dilate, timer, "dilate_direction");
     }
 }
@@ -95,7 +98,7 @@ BakeStats LightmapBaker::bake(const std::function<void(const std::string&, float
     tracer_.clear_list();
     marker_.run(scene_, tsg_, all, {}, stale_.id(), tracer_.texel_list(), &timer);
     report("trace", 0.3f);
-    trace_listed(options_.camera_position, true, true, &timer);
+    trace_listed(options_.camera_position, true, true, 0, &timer);
     report("done", 1.0f);
 
     BakeStats stats;
@@ -140,7 +143,7 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
     stats.marked_specular = counts.specular;
     if (counts.texels > 0) {
         const glm::vec3 eye = cameras.empty() ? options_.camera_position : cameras.front().position;
-        trace_listed(eye, p.trace_all, shared_specular, &timer);
+        trace_listed(eye, p.trace_all, shared_specular, counts.texels, &timer);
     }
     stats.stages = timer.totals();
     return stats;

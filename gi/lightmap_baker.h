@@ -99,7 +99,9 @@ public:
 
 private:
     void prepare_geometry(StageTimer* timer);
-    void trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, StageTimer* timer);
+    // `listed`: the list's length when it is not every texel (0: unknown).
+    void trace_listed(const glm::vec3& camera_position, bool all_texels, bool specular, std::size_t listed,
+                      StageTimer* timer);
     // One more bounce: the whole lightmap's reflected light into the voxels, then injection.
     void feed_back_bounce(StageTimer* timer);
     // The same for the texels tracer_ lists now (every valid one).

@@ -3,6 +3,7 @@
 // the luminance of RGB), and the scheduler that no longer needs the eye.
 #include "engine/scene_loader.h"
 #include "gi/cone_tracer.h"
+#include "gi/dead_reckoning.h"
 #include "gi/update_scheduler.h"
 #include "streaming/lightmap_codec.h"
 #include "tests/gi_fixture.h"
@@ -298,4 +299,45 @@ TEST_CASE("directional smoothing: a mean over the texel's own surface, never acr
     REQUIRE(bordering > 10);
     CHECK(nearer_own == bordering);
     CHECK(jumps_smooth < 0.7 * jumps_raw);
+}
+
+// The smoothing of a fill frame redoes only the texels around those it
+// traced (a list-driven pass): after a light change and a completed fill,
+// the gradient must be a fresh bake's with the new light, texel for texel.
+TEST_CASE("directional: a light change then a completed fill gives a fresh bake's gradient", "[directional][vrlm][correctness]") {
+    const int n = 128;
+    BakeOptions o = directional_options(n, 32);
+    Scene scene = load_scene("builtin:cornell");
+    auto b = test::bake_scene(scene, o);
+    const CameraPose camera = pose_looking_at(0.0, {0, 1, 3.9f}, {0, 1, 0}, glm::radians(39.3f), 1.33f);
+    o.camera_position = camera.position;
+    std::vector<Light> lights = b->scene.lights;
+    lights[0].position = glm::vec3(0.4f, 1.9f, 0.3f);
+    b->lights->update(*b->gpu, lights);
+    SchedulerOptions so;
+    so.lightmap = n;
+    so.fill_rows_per_frame = 4;   // at most 512 texels a frame: the smoothing follows the list
+    so.view_specular = false;
+    UpdateScheduler scheduler(so);
+    scheduler.plan({true, false, false});
+    b->baker->run_frame(scheduler.plan({false, false, true}), {camera}, false);
+    int listed_frames = 0;
+    while (scheduler.filling()) {
+        const FrameStats f = b->baker->run_frame(scheduler.plan({}), {camera}, false);
+        listed_frames += f.marked > 0 && f.marked * 9 < std::size_t(n) * n;
+    }
+    CHECK(b->baker->count_stale() == 0);
+    const FloatImage updated = b->baker->read_texture(b->baker->direction());
+
+    Scene moved = b->scene;
+    moved.lights = lights;
+    auto fresh = test::bake_scene(moved, o);
+    const FloatImage expected = fresh->baker->read_texture(fresh->baker->direction());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < expected.rgba.size(); i += 4)
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(updated.rgba[i + c] - expected.rgba[i + c])));
+    std::cout << "directional after a light change: " << listed_frames << " fill frames smoothed from the list; max |u - fresh bake| = "
+              << worst << "\n";
+    CHECK(listed_frames > 10);
+    CHECK(worst <= 1e-3);
 }
