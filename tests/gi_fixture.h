@@ -5,6 +5,7 @@
 #include "engine/gpu_scene.h"
 #include "engine/light_set.h"
 #include "engine/mesh_builder.h"
+#include "gi/dead_reckoning.h"
 #include "gi/lightmap_baker.h"
 #include "gi/reference_tracer.h"
 #include "tests/gl_fixture.h"
@@ -74,6 +75,20 @@ glm::dvec3 mean_irradiance(const BakedScene& b, Predicate where, std::size_t* co
 }
 
 // A closed room seen from inside: the six faces of [lo, hi], facing inwards.
+// The light change of the server tests on builtin:cornell: its lamp moves to
+// (0.4, 1.9, 0.3) (uploaded to `b`'s lights), watched by a camera at the
+// front. Returns the new lights, for a fresh bake to compare with.
+struct LampMove {
+    CameraPose camera;
+    std::vector<Light> lights;
+};
+inline LampMove move_cornell_lamp(BakedScene& b) {
+    LampMove m{pose_looking_at(0.0, {0, 1, 3.9f}, {0, 1, 0}, glm::radians(39.3f), 1.33f), b.scene.lights};
+    m.lights[0].position = glm::vec3(0.4f, 1.9f, 0.3f);
+    b.lights->update(*b.gpu, m.lights);
+    return m;
+}
+
 inline Mesh inward_box(const std::string& name, glm::vec3 lo, glm::vec3 hi, int material) {
     Mesh m = MeshBuilder(name, material).box(lo, hi, 0.0f, true).build();
     for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);

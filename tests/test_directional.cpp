@@ -3,7 +3,6 @@
 // the luminance of RGB), and the scheduler that no longer needs the eye.
 #include "engine/scene_loader.h"
 #include "gi/cone_tracer.h"
-#include "gi/dead_reckoning.h"
 #include "gi/update_scheduler.h"
 #include "streaming/lightmap_codec.h"
 #include "tests/gi_fixture.h"
@@ -309,11 +308,9 @@ TEST_CASE("directional: a light change then a completed fill gives a fresh bake'
     BakeOptions o = directional_options(n, 32);
     Scene scene = load_scene("builtin:cornell");
     auto b = test::bake_scene(scene, o);
-    const CameraPose camera = pose_looking_at(0.0, {0, 1, 3.9f}, {0, 1, 0}, glm::radians(39.3f), 1.33f);
+    const test::LampMove move = test::move_cornell_lamp(*b);
+    const CameraPose& camera = move.camera;
     o.camera_position = camera.position;
-    std::vector<Light> lights = b->scene.lights;
-    lights[0].position = glm::vec3(0.4f, 1.9f, 0.3f);
-    b->lights->update(*b->gpu, lights);
     SchedulerOptions so;
     so.lightmap = n;
     so.fill_rows_per_frame = 4;   // at most 512 texels a frame: the smoothing follows the list
@@ -330,7 +327,7 @@ TEST_CASE("directional: a light change then a completed fill gives a fresh bake'
     const FloatImage updated = b->baker->read_texture(b->baker->direction());
 
     Scene moved = b->scene;
-    moved.lights = lights;
+    moved.lights = move.lights;
     auto fresh = test::bake_scene(moved, o);
     const FloatImage expected = fresh->baker->read_texture(fresh->baker->direction());
     double worst = 0.0;

@@ -391,11 +391,10 @@ TEST_CASE("bounces fed back after a light change settle to a fresh multi-bounce 
     o.bounces = 3;
     Scene scene = load_scene("builtin:cornell");
     auto b = test::bake_scene(scene, o);
-    const CameraPose camera = pose_looking_at(0.0, {0, 1, 3.9f}, {0, 1, 0}, glm::radians(39.3f), 1.33f);
+    const test::LampMove move = test::move_cornell_lamp(*b);
+    const CameraPose& camera = move.camera;
+    const std::vector<Light>& lights = move.lights;
     o.camera_position = camera.position;
-    std::vector<Light> lights = b->scene.lights;
-    lights[0].position = glm::vec3(0.4f, 1.9f, 0.3f);
-    b->lights->update(*b->gpu, lights);
     UpdateScheduler scheduler({o.lightmap, 64, o.bounces - 1});
     scheduler.plan({true, false, false});
     b->baker->run_frame(scheduler.plan({false, false, true}), {camera});
