@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
