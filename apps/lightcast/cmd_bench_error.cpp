@@ -90,7 +90,16 @@ int run_bench_error(int argc, char** argv) {
     if (const auto classes = surface_classes(args, ref_path, ref.width)) {
         const std::vector<ClassError> per_class = lightmap_error_by_class(vct, ref, mask, *classes, options);
         j["classes"] = class_errors_json(per_class);
-        for (const ClassError& c : per_class) print_error(c.name, c.error);
+        for (const ClassError& c : per_class) {
+            if (c.error.compared > 0 && c.error.mean_reference < c.error.floor) {
+                // Ratios to a truth of about 0 say nothing (Conference's outer faces: ~35,000).
+                std::printf("%-12s %7zu texels: truth about 0 (mean reference %.3g, under the floor %.3g): VCT mean %.6g, "
+                            "RMSE %.6g\n",
+                            c.name, c.error.compared, c.error.mean_reference, c.error.floor, c.error.mean_test, c.error.rmse);
+                continue;
+            }
+            print_error(c.name, c.error);
+        }
     }
     if (auto path = args.get("--json")) {
         std::ofstream f(*path);
