@@ -475,13 +475,15 @@ public:
         return r;
     }
 
-    // Rays from `origin` along `dir` that meet no surface within `distance`
-    // (kInf: that leave the scene; alpha masks let rays through).
-    bool escapes(glm::vec3 origin, glm::vec3 dir, float distance = kInf) {
-        RTCRay ray;
-        set_ray(ray, origin, dir, distance);
-        rtcOccluded1(rays_.get(), &ctx_, &ray);
-        return ray.tfar >= 0.0f;
+    // Distance from `origin` along `dir` to the first surface, kInf when the
+    // ray leaves the scene (alpha masks let rays through).
+    float first_hit(glm::vec3 origin, glm::vec3 dir) {
+        RTCRayHit rh;
+        set_ray(rh.ray, origin, dir, kInf);
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(rays_.get(), &ctx_, &rh);
+        return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? kInf : rh.ray.tfar;
     }
 
 private:
@@ -699,9 +701,9 @@ std::uint8_t surface_class(PathTracer& tracer, const ReferenceTexel& t, glm::vec
     int escaped = 0, near = 0;
     for (int i = 0; i < kEscapeRays; ++i) {
         const float u1 = (i + 0.5f) / kEscapeRays, u2 = std::fmod(i * 0.6180339887f, 1.0f);
-        const glm::vec3 dir = cosine_direction(t.normal, u1, u2);
-        escaped += tracer.escapes(origin, dir);
-        near += !tracer.escapes(origin, dir, enclosure);
+        const float hit = tracer.first_hit(origin, cosine_direction(t.normal, u1, u2));
+        escaped += hit == kInf;
+        near += hit < enclosure;
     }
     return orientation | (2 * escaped > kEscapeRays ? kSurfaceExterior : kSurfaceInterior) |
            (2 * near > kEscapeRays ? kSurfaceEnclosed : kSurfaceNotEnclosed);

@@ -32,6 +32,11 @@
 
 namespace lc {
 
+// The command line's cap on paths per texel with a target (bake --reference
+// and the benchmarks' references): texels lit only through rare paths need
+// many (docs/reference.md).
+inline constexpr int kDefaultReferenceMaxSpp = 65536;
+
 struct ReferenceOptions {
     int lightmap = 1024;          // texels per edge: the resolution the scene's uv1 was atlased for
     int spp = 64;                 // paths per texel: the fixed count, or the minimum with a target

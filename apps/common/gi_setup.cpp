@@ -3,6 +3,8 @@
 #include "apps/common/progress.h"
 #include "gi/reference_cache.h"
 
+#include <string>
+
 namespace lc {
 
 // Whether serve and the studio refine unless told (docs/refinement.md says why).
@@ -130,7 +132,8 @@ void add_reference_sampling_options(ArgParser& args) {
                 "8 batches of 16 stratified paths)", "128")
         .option("--target-rel-se", "X", "reference: more paths per texel until SE / max(Y, 1 % of the mean) <= X\n"
                 "(0 = exactly --spp)", "0.03")
-        .option("--max-spp", "N", "reference: the most paths per texel with a target", "65536")
+        .option("--max-spp", "N", "reference: the most paths per texel with a target",
+                std::to_string(kDefaultReferenceMaxSpp))
         .option("--max-bounces", "B", "reference bounces (16 = converged)", "16")
         .option("--reference-cache", "DIR",
                 "reference cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"

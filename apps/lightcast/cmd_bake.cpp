@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <thread>
 #include <fstream>
 
@@ -152,7 +153,7 @@ int run_bake(int argc, char** argv) {
         .option("--target-rel-se", "X",
                 "--reference: more paths per texel until SE / max(Y, 1 % of the mean Y) <= X (or --max-spp)")
         .option("--max-spp", "N", "--reference: with --target-rel-se, the most paths per texel (texels lit only through\n"
-                "rare paths need many: docs/reference.md)", "65536")
+                "rare paths need many: docs/reference.md)", std::to_string(kDefaultReferenceMaxSpp))
         .option("--reference-cache", "DIR",
                 "--reference: cache folder (default $LIGHTCAST_CACHE_DIR, else $XDG_CACHE_HOME/lightcast/references,\n"
                 "else ~/.cache/lightcast/references)")
