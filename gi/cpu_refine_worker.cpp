@@ -86,12 +86,13 @@ void CpuRefineWorker::set_visible(std::vector<std::uint8_t> visible) {
     visible_ = std::move(visible);
 }
 
-bool CpuRefineWorker::snapshot(std::vector<float>& sums, std::vector<float>& moments) {
+bool CpuRefineWorker::snapshot(std::vector<float>& sums, std::vector<float>& moments, std::vector<float>& directions) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!changed_) return false;
     changed_ = false;
     sums.resize(sums_.size() * 4);
     moments.resize(sums_.size() * 4);
+    directions.resize(sums_.size() * 4);
     for (std::size_t i = 0; i < sums_.size(); ++i) {
         const TexelPathSampler::Sums& s = sums_[i];
         sums[4 * i] = s.rgb.r;
@@ -102,6 +103,10 @@ bool CpuRefineWorker::snapshot(std::vector<float>& sums, std::vector<float>& mom
         moments[4 * i + 1] = s.sum_y2;
         moments[4 * i + 2] = s.back;
         moments[4 * i + 3] = s.dropped;
+        directions[4 * i] = s.y_dir.x;
+        directions[4 * i + 1] = s.y_dir.y;
+        directions[4 * i + 2] = s.y_dir.z;
+        directions[4 * i + 3] = 0.0f;
     }
     return true;
 }

@@ -71,6 +71,14 @@ float TexelEstimate::std_error() const {
     return static_cast<float>(std::sqrt(var / paths));
 }
 
+glm::vec3 directional_gradient(glm::vec3 y_dir_sum, float sum_y, glm::vec3 normal, float range) {
+    if (!(sum_y > 0.0f)) return glm::vec3(0.0f);
+    // Cov^-1 = 4 (I - n n^T) + 18 n n^T; the paths' count cancels in the ratio.
+    const float along = glm::dot(y_dir_sum, normal);
+    const glm::vec3 gradient = 4.0f * (y_dir_sum - along * normal) + 18.0f * along * normal;
+    return glm::clamp(gradient / sum_y, glm::vec3(-range), glm::vec3(range));
+}
+
 GpuPathTracer::GpuPathTracer(const Scene& scene, int resolution, const PathTracerOptions& options)
     : resolution_(resolution),
       options_(options),
@@ -221,9 +229,11 @@ GpuPathTracer::GpuPathTracer(const Scene& scene, int resolution, const PathTrace
     glTextureSubImage2D(texel_map_.id(), 0, 0, 0, resolution, resolution, GL_RED_INTEGER, GL_INT, map.data());
     sum_ = Buffer::create();
     moments_ = Buffer::create();
+    directions_ = Buffer::create();
     const GLsizeiptr bytes = std::max<GLsizeiptr>(GLsizeiptr(texels_.size() * sizeof(glm::vec4)), 16);
     glNamedBufferStorage(sum_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(moments_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(directions_.id(), bytes, nullptr, GL_DYNAMIC_STORAGE_BIT);
     truncated_ = Buffer::create();
     glNamedBufferStorage(truncated_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     const GLuint zero = 0;
@@ -237,6 +247,7 @@ void GpuPathTracer::reset() {
     const float zero = 0.0f;
     glClearNamedBufferData(sum_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
     glClearNamedBufferData(moments_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+    glClearNamedBufferData(directions_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
 }
 
 void GpuPathTracer::trace(const LightSet& lights, GLuint work, std::uint32_t offset, std::uint32_t count, int paths,
@@ -261,6 +272,7 @@ void GpuPathTracer::trace(const LightSet& lights, GLuint work, std::uint32_t off
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sum_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, moments_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, truncated_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, directions_.id());
     glBindTextureUnit(24, layers_.id());
     for (int k = 0; k < paths; ++k) {
         glDispatchCompute((count + 63) / 64, 1, 1);
@@ -273,11 +285,13 @@ void GpuPathTracer::trace_all(const LightSet& lights, int paths, StageTimer* tim
     trace(lights, all_work_.id(), 0, static_cast<std::uint32_t>(texels_.size()), paths, timer);
 }
 
-void GpuPathTracer::upload_sums(const std::vector<float>& sums, const std::vector<float>& moments) {
+void GpuPathTracer::upload_sums(const std::vector<float>& sums, const std::vector<float>& moments,
+                                const std::vector<float>& directions) {
     const std::size_t n = texels_.size() * 4;
-    if (sums.size() != n || moments.size() != n || n == 0) return;
+    if (sums.size() != n || moments.size() != n || directions.size() != n || n == 0) return;
     glNamedBufferSubData(sum_.id(), 0, GLsizeiptr(n * sizeof(float)), sums.data());
     glNamedBufferSubData(moments_.id(), 0, GLsizeiptr(n * sizeof(float)), moments.data());
+    glNamedBufferSubData(directions_.id(), 0, GLsizeiptr(n * sizeof(float)), directions.data());
 }
 
 std::uint64_t GpuPathTracer::truncated_paths() const {
@@ -287,10 +301,11 @@ std::uint64_t GpuPathTracer::truncated_paths() const {
 }
 
 std::vector<TexelEstimate> GpuPathTracer::read_estimates() const {
-    std::vector<glm::vec4> s(texels_.size()), m(texels_.size());
+    std::vector<glm::vec4> s(texels_.size()), m(texels_.size()), d(texels_.size());
     if (!texels_.empty()) {
         glGetNamedBufferSubData(sum_.id(), 0, GLsizeiptr(s.size() * sizeof(glm::vec4)), s.data());
         glGetNamedBufferSubData(moments_.id(), 0, GLsizeiptr(m.size() * sizeof(glm::vec4)), m.data());
+        glGetNamedBufferSubData(directions_.id(), 0, GLsizeiptr(d.size() * sizeof(glm::vec4)), d.data());
     }
     std::vector<TexelEstimate> out(texels_.size());
     for (std::size_t i = 0; i < out.size(); ++i) {
@@ -300,6 +315,7 @@ std::vector<TexelEstimate> GpuPathTracer::read_estimates() const {
         out[i].sum_y2 = m[i].y;
         out[i].back = m[i].z;
         out[i].dropped = m[i].w;
+        out[i].y_dir = glm::vec3(d[i]);
     }
     return out;
 }

@@ -32,6 +32,7 @@ struct TexelEstimate {
     float sum_y = 0.0f, sum_y2 = 0.0f;   // luminance and its square
     float back = 0.0f;         // first hits on back faces
     float dropped = 0.0f;      // non-finite paths
+    glm::vec3 y_dir{0.0f};     // sum of luminance x (arrival direction - 2n/3) (TexelPathSampler::Sums::y_dir)
     glm::vec3 mean() const { return paths > 0.0f ? sum / paths : glm::vec3(0.0f); }
     float luminance() const { return paths > 0.0f ? sum_y / paths : 0.0f; }
     // Standard error of the mean luminance (0 below two paths).
@@ -39,6 +40,15 @@ struct TexelEstimate {
     // Most first hits on back faces: inside or behind geometry (the reference's rule).
     bool buried() const { return 2.0f * back > paths + dropped; }
 };
+
+// Directional specular's gradient u (gi/cone_trace.glsl: Y(w) ~ Y (1 + u.(w -
+// 2n/3))) from a texel's path sums: the least-squares linear fit of the
+// incident luminance under the cosine weighting the paths sample with. Its
+// constant is the mean luminance (the mean of w is 2n/3) and its gradient
+// Cov(w)^-1 E[Y (w - 2n/3)], Cov = diag(1/4, 1/4, 1/18) in the tangent frame;
+// u is the gradient over the constant, each component clamped to `range` (the
+// stream's). 0 without light.
+glm::vec3 directional_gradient(glm::vec3 y_dir_sum, float sum_y, glm::vec3 normal, float range = 4.0f);
 
 class GpuPathTracer {
 public:
@@ -64,9 +74,11 @@ public:
 
     std::vector<TexelEstimate> read_estimates() const;   // one per texel index (reads back)
     // Replaces every texel's sums (4 floats each, the buffers' layout): the CPU engine's results.
-    void upload_sums(const std::vector<float>& sums, const std::vector<float>& moments);
+    void upload_sums(const std::vector<float>& sums, const std::vector<float>& moments,
+                     const std::vector<float>& directions);
     GLuint sums() const { return sum_.id(); }            // vec4 per texel: RGB sum, paths
     GLuint moments() const { return moments_.id(); }     // vec4: sum Y, sum Y^2, back, dropped
+    GLuint directions() const { return directions_.id(); }   // vec4: the directional moment y_dir, 0
     GLuint texel_map() const { return texel_map_.id(); } // R32I lightmap-sized: texel index, -1 = none
     GLuint texel_data() const { return texel_data_.id(); }   // 2 vec4 per texel: origin + packed (x, y), normal
     std::uint64_t paths_dispatched() const { return paths_traced_; }
@@ -78,7 +90,7 @@ private:
     int resolution_;
     PathTracerOptions options_;
     Program program_;
-    Buffer nodes_, tri_geom_, tri_shade_, materials_, emitters_, texel_data_, sum_, moments_, all_work_, truncated_;
+    Buffer nodes_, tri_geom_, tri_shade_, materials_, emitters_, texel_data_, sum_, moments_, directions_, all_work_, truncated_;
     Texture layers_, texel_map_;
     std::vector<glm::ivec2> texels_;
     std::size_t triangles_ = 0;

@@ -35,6 +35,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
       list_program_({{GL_COMPUTE_SHADER, "refine_list.comp"}}),
       pool_program_({{GL_COMPUTE_SHADER, "refine_pool.comp"}}),
       resolve_program_({{GL_COMPUTE_SHADER, "refine_resolve.comp"}}),
+      direction_program_({{GL_COMPUTE_SHADER, "refine_direction.comp"}}),
       work_(Buffer::create()),
       counts_(Buffer::create()),
       changed_(Buffer::create()),
@@ -229,8 +230,8 @@ RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
     }
     // The worker's sums so far, into the buffers the resolve reads.
     const bool was_converged = cpu_->converged();
-    if (cpu_->snapshot(cpu_sums_, cpu_moments_)) {
-        tracer_.upload_sums(cpu_sums_, cpu_moments_);
+    if (cpu_->snapshot(cpu_sums_, cpu_moments_, cpu_directions_)) {
+        tracer_.upload_sums(cpu_sums_, cpu_moments_, cpu_directions_);
         sums_changed_ = true;
     }
     const std::uint64_t paths = cpu_->paths();
@@ -291,14 +292,14 @@ void LightmapRefiner::measure_vct_error(GLuint vct) {
 }
 
 std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint buried, const ChangeThreshold& change,
-                                     StageTimer* timer) {
+                                     StageTimer* timer, GLuint vct_direction) {
     if (std::chrono::steady_clock::now() >= next_estimate_ || floor_ <= 0.0) {
         measure_vct_error(vct);
         next_estimate_ = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long long>(options_.estimate_interval_s * 1000.0));
     }
     if (sums_changed_) pool(tsg, timer);
-    GLuint changed = 0;
+    GLuint changed = 0, rgb_changed = 0;
     {
     StageScope stage(timer, "refine_resolve");
     const GLuint zero = 0;
@@ -324,10 +325,40 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     const GLuint groups = GLuint((resolution_ + 7) / 8);
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(changed_.id(), 0, sizeof(rgb_changed), &rgb_changed);
+    if (vct_direction) resolve_direction(tsg, vct_direction, change);
     glGetNamedBufferSubData(changed_.id(), 0, sizeof(changed), &changed);
     }
-    if (changed) dilation_.run(tsg, replace_.id(), output_.id(), options_.dilate, timer);
+    if (rgb_changed) dilation_.run(tsg, replace_.id(), output_.id(), options_.dilate, timer);
+    if (changed > rgb_changed) dilation_.run(tsg, replace_.id(), direction_output_.id(), options_.dilate, timer);
     return changed;
+}
+
+void LightmapRefiner::resolve_direction(const TexelGBuffer& tsg, GLuint vct_direction, const ChangeThreshold& change) {
+    if (!direction_output_) {
+        direction_output_ = Texture::create(GL_TEXTURE_2D);
+        glTextureStorage2D(direction_output_.id(), 1, GL_RGBA16F, resolution_, resolution_);
+        glTextureParameteri(direction_output_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(direction_output_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glCopyImageSubData(vct_direction, GL_TEXTURE_2D, 0, 0, 0, 0, direction_output_.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
+                           resolution_, resolution_, 1);   // padding included: the first run then changes only texels
+    }
+    direction_program_.use();
+    direction_program_.set("u_resolution", resolution_);
+    direction_program_.set("u_change_codes", change.codes);
+    set_state_uniforms(direction_program_);
+    tsg.bind();
+    glBindImageTexture(0, tracer_.texel_map(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32I);
+    glBindImageTexture(1, vct_direction, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA16F);
+    glBindImageTexture(2, direction_output_.id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA16F);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, tracer_.texel_data());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, changed_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, tracer_.directions());
+    const GLuint groups = GLuint((resolution_ + 7) / 8);
+    glDispatchCompute(groups, groups, 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
 void LightmapRefiner::pool(const TexelGBuffer& tsg, StageTimer* timer) {

@@ -97,11 +97,16 @@ public:
     RefineStats refine_paths(const LightSet& lights, std::size_t paths, GLuint visible = 0, bool visible_fresh = false,
                              StageTimer* timer = nullptr);
     // Publishes into output(): the blend of `vct` (RGBA16F lightmap, cone-traced) and the
-    // path-traced estimates, then dilation. Returns the texels written.
+    // path-traced estimates, then dilation. With `vct_direction` (directional specular: the
+    // cone tracer's gradient texture, LightmapBaker::direction()) also direction_output():
+    // converged texels the gradient of their paths, the others the cone tracer's.
+    // Returns the texels written (either texture).
     std::size_t resolve(const TexelGBuffer& tsg, GLuint vct, GLuint buried, const ChangeThreshold& change,
-                        StageTimer* timer = nullptr);
+                        StageTimer* timer = nullptr, GLuint vct_direction = 0);
 
     GLuint output() const { return output_.id(); }   // RGBA16F, lightmap-sized
+    // RGBA16F, xyz = u; 0 until a resolve with a direction texture.
+    GLuint direction_output() const { return direction_output_ ? direction_output_.id() : 0; }
     const GpuPathTracer& tracer() const { return tracer_; }   // the per-texel sums live in its buffers either way
     GpuPathTracer& tracer_for_tests() { return tracer_; }
     RefineEngine engine() const { return engine_; }           // Gpu or Cpu (never Auto)
@@ -133,10 +138,12 @@ private:
     RefineEngine engine_ = RefineEngine::Gpu;
     std::unique_ptr<CpuRefineWorker> cpu_;
     std::uint64_t cpu_paths_seen_ = 0;
-    std::vector<float> cpu_sums_, cpu_moments_;
-    Program list_program_, pool_program_, resolve_program_;
+    std::vector<float> cpu_sums_, cpu_moments_, cpu_directions_;
+    void resolve_direction(const TexelGBuffer& tsg, GLuint vct_direction, const ChangeThreshold& change);
+    Program list_program_, pool_program_, resolve_program_, direction_program_;
     Buffer work_, counts_, changed_, pooled_;   // pooled_: vec4 per texel, RGB sum + weighted paths
     Texture output_, visible_, replace_;   // replace_: R8, the texels dilation fills
+    Texture direction_output_;             // made by the first directional resolve
     Dilation dilation_;
     bool have_visible_ = false, converged_ = false, truncation_reported_ = false;
     bool sums_changed_ = true;   // since the last pooling

@@ -412,6 +412,10 @@ private:
 
 struct PathResult {
     glm::vec3 radiance{0.0f};
+    // The part of `radiance` from next-event estimation at the path's origin
+    // and the direction it came from; the rest came along the first direction.
+    glm::vec3 origin_emission{0.0f};
+    glm::vec3 origin_emission_dir{0.0f};
     bool first_hit_back = false;
     std::size_t rays = 0;
 };
@@ -431,7 +435,8 @@ public:
     PathResult trace(glm::vec3 origin, glm::vec3 normal, glm::vec3 dir, Rng& rng) {
         PathResult r;
         glm::vec3 throughput(1.0f);
-        r.radiance += emitter_sample(origin, normal, rng, r.rays);
+        r.origin_emission = emitter_sample(origin, normal, rng, r.rays, &r.origin_emission_dir);
+        r.radiance += r.origin_emission;
         for (int bounce = 1; bounce <= options_.max_bounces; ++bounce) {
             RTCRayHit rh;
             set_ray(rh.ray, origin, dir, kInf);
@@ -504,7 +509,7 @@ private:
     // Next-event estimation of the emitted radiance arriving at x, cosine-
     // weighted (an estimate of the emitters' part of E / pi), MIS-weighted
     // against the cosine-sampled direction finding the same point.
-    glm::vec3 emitter_sample(glm::vec3 x, glm::vec3 n, Rng& rng, std::size_t& rays) {
+    glm::vec3 emitter_sample(glm::vec3 x, glm::vec3 n, Rng& rng, std::size_t& rays, glm::vec3* dir = nullptr) {
         if (emitters_.empty()) return glm::vec3(0.0f);
         const std::size_t k = emitters_.pick(rng.uniform());
         const EmissiveTriangle& e = emitters_.triangle(k);
@@ -527,6 +532,7 @@ private:
         const float pdf_light = emitters_.area_pdf(k) * d2 / cos_y;
         const float pdf_cosine = cos_x * glm::one_over_pi<float>();
         if (!(pdf_light > 0.0f) || !std::isfinite(pdf_light) || !visible(x, l, d, rays)) return glm::vec3(0.0f);
+        if (dir) *dir = l;
         return e.radiance * (pdf_cosine / pdf_light * power_heuristic(pdf_light, pdf_cosine));
     }
 
@@ -1035,13 +1041,19 @@ void TexelPathSampler::add_paths(std::size_t i, int paths, Sums& s) const {
         const double n = double(done + std::uint64_t(k));
         const float u1 = float(std::fmod(r0 + n * 0.7548776662466927, 1.0));
         const float u2 = float(std::fmod(r1 + n * 0.5698402909980532, 1.0));
-        const PathResult r = tracer.trace(g.origins[i], t.normal, cosine_direction(t.normal, u1, u2), rng);
+        const glm::vec3 first = cosine_direction(t.normal, u1, u2);
+        const PathResult r = tracer.trace(g.origins[i], t.normal, first, rng);
         const glm::vec3 L = r.radiance;
         if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
             s.dropped += 1.0f;
             continue;
         }
         const float y = luminance(L);
+        // Each part of the path's light weighs the direction it arrived from.
+        const float y_origin = luminance(r.origin_emission);
+        const glm::vec3 anchor = (2.0f / 3.0f) * t.normal;
+        s.y_dir += (y - y_origin) * (first - anchor);
+        if (y_origin > 0.0f) s.y_dir += y_origin * (r.origin_emission_dir - anchor);
         s.rgb += L;
         s.paths += 1.0f;
         s.sum_y += y;

@@ -131,6 +131,10 @@ public:
         float sum_y = 0.0f, sum_y2 = 0.0f;
         float back = 0.0f;            // first hits on back faces
         float dropped = 0.0f;         // non-finite paths
+        // Sum of each path's luminance times (the direction it arrived from -
+        // 2n/3), world space: the moment the directional gradient is fitted
+        // from (directional_gradient in gi/gpu_path_tracer.h).
+        glm::vec3 y_dir{0.0f};
     };
     TexelPathSampler(const Scene& scene, int resolution, int max_bounces = 16, int roulette_from = 3,
                      std::uint64_t seed = 1);

@@ -33,6 +33,9 @@ layout(std430, binding = 16) readonly buffer LcWork { uint lc_work[]; };
 layout(std430, binding = 17) buffer LcAccum { vec4 lc_sum[]; };
 layout(std430, binding = 18) buffer LcMoments { vec4 lc_moments[]; };
 layout(std430, binding = 20) buffer LcTruncated { uint lc_truncated_paths; };   // paths cut by the step budget
+// Per texel: sum of luminance x (arrival direction - 2n/3), the moment
+// directional specular's gradient is fitted from (gi/gpu_path_tracer.h directional_gradient), + 0.
+layout(std430, binding = 21) buffer LcDirections { vec4 lc_directions[]; };
 
 uniform uint u_offset;          // first work entry of this dispatch
 uniform uint u_count;           // work entries in this dispatch
@@ -105,7 +108,9 @@ uint lc_pick_emitter(float u) {
 }
 
 // Next-event estimation of the emission arriving at x (normal n), cosine-
-// weighted, MIS-weighted against the cosine-sampled direction.
+// weighted, MIS-weighted against the cosine-sampled direction; the direction
+// it arrives from in g_emitter_dir.
+vec3 g_emitter_dir;
 vec3 lc_emitter_sample(vec3 x, vec3 n) {
     if (lc_emitters.length() == 0) return vec3(0.0);
     uint slot = lc_pick_emitter(lc_rand());
@@ -130,6 +135,7 @@ vec3 lc_emitter_sample(vec3 x, vec3 n) {
     float pdf_light = g1.w * d2 / cos_y;
     float pdf_cosine = cos_x / LC_PI;
     if (!(pdf_light > 0.0) || isinf(pdf_light) || !lc_visible(x, l, d)) return vec3(0.0);
+    g_emitter_dir = l;
     return emission.rgb * (pdf_cosine / pdf_light * lc_power_heuristic(pdf_light, pdf_cosine));
 }
 
@@ -145,10 +151,15 @@ float lc_hit_weight(uint slot, vec3 n, vec3 dir, vec3 ng, float t) {
     return lc_power_heuristic(pdf_cosine, pdf_light);
 }
 
-// One path's radiance from first direction dir; back: its first hit was a back face.
-vec3 lc_trace_path(vec3 origin, vec3 normal, vec3 dir, out bool back) {
+// One path's radiance from first direction dir; back: its first hit was a
+// back face; at_origin, origin_dir: the part from next-event estimation at
+// the origin and the direction it came from (the rest came along dir).
+vec3 lc_trace_path(vec3 origin, vec3 normal, vec3 dir, out bool back, out vec3 at_origin, out vec3 origin_dir) {
     back = false;
-    vec3 radiance = lc_emitter_sample(origin, normal);
+    g_emitter_dir = normal;
+    at_origin = lc_emitter_sample(origin, normal);
+    origin_dir = g_emitter_dir;
+    vec3 radiance = at_origin;
     vec3 throughput = vec3(1.0);
     for (int bounce = 1; bounce <= u_max_bounces && lc_step(); ++bounce) {
         LcHit h;
@@ -190,21 +201,29 @@ void main() {
     vec3 n = lc_texels[2u * texel + 1u].xyz;
     vec4 sum = lc_sum[texel];
     vec4 mom = lc_moments[texel];
+    vec4 directional = lc_directions[texel];
     // An independent stream per texel and per sample count so far. One path
     // per invocation: a loop of paths here came out of Mesa's llvmpipe with
     // fewer iterations than asked (at most 32; tests/test_path_tracer.cpp),
     // so more paths per texel are more dispatches.
     g_rng = lc_pcg(lc_pcg(texel ^ (u_seed * 0x9E3779B9u)) + uint(sum.w + mom.w));
     bool back;
-    vec3 L = lc_trace_path(o.xyz, n, lc_cosine_direction(n), back);
+    vec3 at_origin, origin_dir;
+    vec3 first = lc_cosine_direction(n);
+    vec3 L = lc_trace_path(o.xyz, n, first, back, at_origin, origin_dir);
     if (any(isnan(L)) || any(isinf(L))) {
         mom.w += 1.0;
     } else {
         float y = lc_luminance(L);
         sum += vec4(L, 1.0);
         mom.xyz += vec3(y, y * y, back ? 1.0 : 0.0);
+        // Each part of the path's light weighs the direction it arrived from.
+        float y_origin = lc_luminance(at_origin);
+        vec3 anchor = (2.0 / 3.0) * n;
+        directional.xyz += (y - y_origin) * (first - anchor) + y_origin * (origin_dir - anchor);
     }
     if (g_truncated) atomicAdd(lc_truncated_paths, 1u);
     lc_sum[texel] = sum;
     lc_moments[texel] = mom;
+    lc_directions[texel] = directional;
 }

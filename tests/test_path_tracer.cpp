@@ -154,6 +154,119 @@ void check_shared_scene_agreement(const std::string& file, const std::string& li
 
 }  // namespace
 
+namespace {
+
+// A black box whose +x wall alone emits (a quad just inside it): from a floor
+// texel, the incident luminance is Le along the rays that leave through that
+// wall and 0 along the others, so the cosine-weighted linear fit that
+// directional specular's gradient is (directional_gradient) follows from a
+// quadrature over the hemisphere.
+Scene one_wall_lit_box(glm::vec3 le) {
+    Scene scene;
+    Material black;
+    black.base_color = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    Material lamp = black;
+    lamp.emissive = le;
+    scene.materials = {black, lamp};
+    scene.meshes.push_back(test::inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
+    scene.meshes.push_back(MeshBuilder("lamp", 1).quad({0.99f, 0, -1}, {0.99f, 0, 1}, {0.99f, 2, 1}, {0.99f, 2, -1}).build());
+    return atlased(scene, 32);
+}
+
+// The gradient u of the fit at floor point p (normal +y): E[Y (w - 2n/3)] and
+// E[Y] over cosine-distributed w by a k x k midpoint rule.
+glm::dvec3 one_wall_gradient(glm::vec3 p, int k = 512) {
+    const glm::dvec3 n(0, 1, 0);
+    glm::dvec3 moment(0.0);
+    double mean = 0.0;
+    for (int i = 0; i < k; ++i)
+        for (int j = 0; j < k; ++j) {
+            const double u1 = (i + 0.5) / k, u2 = (j + 0.5) / k;
+            const double r = std::sqrt(u1), phi = 2.0 * M_PI * u2;
+            const glm::dvec3 w(r * std::cos(phi), std::sqrt(1.0 - u1), r * std::sin(phi));
+            if (w.x <= 0.0) continue;
+            const double t = (0.99 - p.x) / w.x;
+            const double y = p.y + t * w.y, z = p.z + t * w.z;
+            if (y < 0.0 || y > 2.0 || z < -1.0 || z > 1.0) continue;
+            moment += w - (2.0 / 3.0) * n;
+            mean += 1.0;
+        }
+    // The luminance Le cancels in the ratio; Cov^-1 = diag(4, 18, 4) here.
+    return mean > 0.0 ? glm::dvec3(4.0 * moment.x, 18.0 * moment.y, 4.0 * moment.z) / mean : glm::dvec3(0.0);
+}
+
+struct GradientAgreement {
+    glm::dvec3 mean_truth{0.0}, mean_difference{0.0}, se{0.0};
+    std::size_t texels = 0;
+};
+
+// Over floor texels away from the walls: path gradients (per texel, from
+// `gradient_of(i)`) against the quadrature.
+template <class GradientOf>
+GradientAgreement compare_gradients(const std::vector<ReferenceTexel>& texels, GradientOf gradient_of) {
+    GradientAgreement a;
+    glm::dvec3 sum_d2(0.0);
+    for (std::size_t i = 0; i < texels.size(); ++i) {
+        const ReferenceTexel& t = texels[i];
+        if (t.normal.y < 0.99f || std::abs(t.position.x) > 0.7f || std::abs(t.position.z) > 0.7f) continue;
+        const glm::dvec3 truth = one_wall_gradient(t.position);
+        const glm::dvec3 d = glm::dvec3(gradient_of(i)) - truth;
+        a.mean_truth += truth;
+        a.mean_difference += d;
+        sum_d2 += d * d;
+        ++a.texels;
+    }
+    if (a.texels < 2) return a;
+    const double n = double(a.texels);
+    a.mean_truth /= n;
+    a.mean_difference /= n;
+    a.se = glm::sqrt(glm::max(sum_d2 / n - a.mean_difference * a.mean_difference, glm::dvec3(0.0)) / (n - 1.0));
+    return a;
+}
+
+void check_gradients(const GradientAgreement& a, const char* who) {
+    std::cout << who << ": one-wall box, " << a.texels << " floor texels: true gradient " << a.mean_truth.x << " "
+              << a.mean_truth.y << " " << a.mean_truth.z << ", mean difference " << a.mean_difference.x << " "
+              << a.mean_difference.y << " " << a.mean_difference.z << " (SE " << a.se.x << " " << a.se.y << " " << a.se.z
+              << ")\n";
+    REQUIRE(a.texels > 30);
+    // The light comes from +x and from below the horizon's height: the field
+    // has a real gradient, which a wrong attribution of the next-event part
+    // (to the path's first direction) shrinks by its share.
+    CHECK(a.mean_truth.x > 1.0);
+    for (int c = 0; c < 3; ++c) CHECK(std::abs(a.mean_difference[c]) < 4.0 * a.se[c] + 0.02);
+}
+
+}  // namespace
+
+TEST_CASE("path tracers: directional specular's gradient from paths matches the quadrature", "[pathtracer][directional]") {
+    test::gl_context();
+    const Scene scene = one_wall_lit_box({1.0f, 1.0f, 1.0f});
+    const std::vector<ReferenceTexel> texels = reference_texels(scene, 32);
+    SECTION("embree (the refinement's cpu engine)") {
+        TexelPathSampler sampler(scene, 32);
+        std::vector<TexelPathSampler::Sums> sums(sampler.texel_count());
+        check_gradients(compare_gradients(texels,
+                                          [&](std::size_t i) {
+                                              sampler.add_paths(i, 1024, sums[i]);
+                                              return directional_gradient(sums[i].y_dir, sums[i].sum_y, texels[i].normal);
+                                          }),
+                        "embree");
+    }
+    SECTION("gpu") {
+        LightSet lights(64);
+        GpuPathTracer tracer(scene, 32);
+        REQUIRE(tracer.texel_count() == texels.size());
+        tracer.trace_all(lights, 256);
+        const std::vector<TexelEstimate> est = tracer.read_estimates();
+        check_gradients(compare_gradients(texels,
+                                          [&](std::size_t i) {
+                                              return directional_gradient(est[i].y_dir, est[i].sum_y, texels[i].normal);
+                                          }),
+                        "gpu");
+    }
+}
+
 TEST_CASE("gpu path tracer: agrees with the Embree reference on Sponza, texel by texel", "[.][pathtracer-shared]") {
     check_shared_scene_agreement("sponza/sponza.gltf", "directional dir=0.2,-1,0.3 intensity=4", 256, 64);
 }

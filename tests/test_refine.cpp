@@ -302,9 +302,9 @@ TEST_CASE("refinement: a texel whose paths all found nothing stays open until th
     REQUIRE(r.luminance_floor() > 0.0);
     const std::size_t n = r.tracer().texel_count();
     const auto all_dark = [&](float paths) {
-        std::vector<float> sums(4 * n, 0.0f), moments(4 * n, 0.0f);
+        std::vector<float> sums(4 * n, 0.0f), moments(4 * n, 0.0f), directions(4 * n, 0.0f);
         for (std::size_t i = 0; i < n; ++i) sums[4 * i + 3] = paths;
-        r.tracer_for_tests().upload_sums(sums, moments);
+        r.tracer_for_tests().upload_sums(sums, moments, directions);
     };
     // 16 paths of zero: a sample variance of 0 is no evidence; the texel stays open.
     all_dark(16.0f);
@@ -373,4 +373,58 @@ TEST_CASE("refinement in the server, CPU engine: paths are published even when n
     }
     CHECK(server.refiner()->paths_since_reset() > 0);
     CHECK(published > 0);
+}
+
+TEST_CASE("refinement, directional: converged texels publish their paths' gradient, open ones the cone tracer's", "[refine][directional]") {
+    BakeOptions bake = test::bake_options(kLightmap, 32, glm::vec3(0.0f, 1.0f, 3.0f));
+    bake.specular = SpecularMode::Directional;
+    auto b = test::bake_scene(make_builtin_scene("cornell"), bake);
+    REQUIRE(b->baker->direction() != 0);
+    LightmapRefiner r(b->scene, kLightmap, quick_options());
+    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});   // sets the floor
+    CHECK(r.direction_output() == 0);   // no direction texture asked for yet
+    const std::vector<ReferenceTexel> texels = reference_texels(b->scene, kLightmap);
+    const std::size_t n = r.tracer().texel_count();
+    REQUIRE(texels.size() == n);
+    // Even texels: 1000 paths of the same bright luminance (closed); odd ones: 4 paths (open).
+    const auto upload = [&](glm::vec3 moment_per_path) {
+        std::vector<float> sums(4 * n), moments(4 * n), directions(4 * n, 0.0f);
+        for (std::size_t i = 0; i < n; ++i) {
+            const float paths = i % 2 == 0 ? 1000.0f : 4.0f, y = 0.5f;
+            for (int c = 0; c < 3; ++c) sums[4 * i + c] = paths * y;
+            sums[4 * i + 3] = paths;
+            moments[4 * i] = paths * y;
+            moments[4 * i + 1] = paths * y * y;
+            moments[4 * i + 2] = moments[4 * i + 3] = 0.0f;
+            for (int c = 0; c < 3; ++c) directions[4 * i + c] = paths * y * moment_per_path[c];
+        }
+        r.tracer_for_tests().upload_sums(sums, moments, directions);
+    };
+    const glm::vec3 moment(0.05f, -0.02f, 0.03f);
+    upload(moment);
+    CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) > 0);
+    REQUIRE(r.direction_output() != 0);
+    const FloatImage vct = test::read_texture(b->baker->direction(), kLightmap);
+    const FloatImage out = test::read_texture(r.direction_output(), kLightmap);
+    std::size_t closed = 0, open = 0, closed_ok = 0, open_ok = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::ivec2 t = r.tracer().texel(i);
+        const float* o = out.at(t.x, t.y);
+        const float* v = vct.at(t.x, t.y);
+        if (i % 2 == 0) {
+            const glm::vec3 expected = directional_gradient(1000.0f * 0.5f * moment, 1000.0f * 0.5f, texels[i].normal);
+            closed_ok += glm::length(glm::vec3(o[0], o[1], o[2]) - expected) < 2e-3f * (1.0f + glm::length(expected));
+            ++closed;
+        } else {
+            open_ok += o[0] == v[0] && o[1] == v[1] && o[2] == v[2];
+            ++open;
+        }
+    }
+    std::cout << "directional refinement: " << closed_ok << " of " << closed << " closed texels publish their paths' gradient, "
+              << open_ok << " of " << open << " open ones the cone tracer's\n";
+    CHECK(closed_ok == closed);
+    CHECK(open_ok == open);
+    // Only the gradient moves: the resolve still counts (and so publishes) those texels.
+    upload(-moment);
+    CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) >= closed / 2);
 }

@@ -91,7 +91,8 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     if (options_.fit_curve) options_.curve = fit_tone_curve(baker_->read_lightmap());
     if (options_.refine) {
         refiner_ = std::make_unique<LightmapRefiner>(scene, options_.bake.lightmap, options_.refine_options);
-        refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), {});
+        refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), {}, nullptr,
+                          directional() ? baker_->direction() : 0);
     }
     log_info("tone curve: ", options_.curve.json());
     // The codec string comes from the SPS x264 writes for these settings.
@@ -305,7 +306,8 @@ void RenderServer::frame() {
         last_resolved_ = 0;
         if (last_refine_.paths > 0 || last_.marked > 0) {
             const ChangeThreshold change{options_.curve.exposure, options_.curve.white, options_.refine_change_codes};
-            last_resolved_ = refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), change, &timer);
+            last_resolved_ = refiner_->resolve(baker_->tsg(), baker_->lightmap(), baker_->buried(), change, &timer,
+                                               directional() ? baker_->direction() : 0);
         }
         refined = last_resolved_ > 0;
         for (const auto& [name, t] : timer.totals()) {
@@ -488,7 +490,7 @@ void RenderServer::send_shared_frame(bool changed) {
     std::vector<std::uint8_t> au;
     try {
         au = shared_encoder_->encode_packed(packer_->pack(published_lightmap(), published_lightmap(),
-                                                          directional() ? baker_->direction() : 0,
+                                                          directional() ? published_direction() : 0,
                                                           shared_encoder_->curve(), shared_encoder_->layout()),
                                             need_key, &is_key);
         encoder_failures_ = 0;

@@ -114,11 +114,15 @@ public:
     nlohmann::json refine_status() const;   // the /status "refine" object
     FloatImage lightmap() const { return baker_->read_texture(published_lightmap()); }   // the shared lightmap
     // Directional specular's gradient texture (what the stream's lower half carries); empty in View mode.
-    FloatImage direction() const { return directional() ? baker_->read_texture(baker_->direction()) : FloatImage{}; }
+    FloatImage direction() const { return directional() ? baker_->read_texture(published_direction()) : FloatImage{}; }
     bool directional() const { return options_.bake.specular == SpecularMode::Directional; }
     FrameLayout frame_layout() const { return directional() ? FrameLayout::DirectionalL1 : FrameLayout::RgbLeftAlphaRight; }
     // What clients get: the refiner's output with refinement on, else the cone tracer's lightmap.
     GLuint published_lightmap() const { return refiner_ ? refiner_->output() : baker_->lightmap(); }
+    // Directional mode's gradient texture as streamed: the refined one with refinement on.
+    GLuint published_direction() const {
+        return refiner_ && refiner_->direction_output() ? refiner_->direction_output() : baker_->direction();
+    }
     const LightmapRefiner* refiner() const { return refiner_.get(); }
     LightmapRefiner* refiner() { return refiner_.get(); }
     const RefineStats& last_refine() const { return last_refine_; }

@@ -188,6 +188,7 @@ int run_bake(int argc, char** argv) {
     ProgressReporter progress("bake");
     const BakeStats stats = baker.bake([&](const std::string& stage, float done) { progress(stage, done); });
     FloatImage lightmap = baker.read_lightmap();
+    FloatImage direction = baker.directional() ? baker.read_texture(baker.direction()) : FloatImage{};
     nlohmann::json refine_report;
     if (refine_seconds > 0.0) {
         // Nothing else runs here: the CPU engine may take every core.
@@ -197,7 +198,8 @@ int run_bake(int argc, char** argv) {
         const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
         RefineStats rs;
         ProgressReporter refine_progress("refine");
-        refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {});   // measures the floor
+        const GLuint vct_direction = baker.directional() ? baker.direction() : 0;
+        refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {}, nullptr, vct_direction);   // measures the floor
         while (seconds() < refine_seconds) {
             rs = refiner.refine(lights, std::min(250.0, 1000.0 * (refine_seconds - seconds())));
             if (rs.converged) break;
@@ -207,8 +209,9 @@ int run_bake(int argc, char** argv) {
                     static_cast<long long>(std::clamp(1000.0 * (refine_seconds - seconds()), 0.0, 100.0))));
         }
         if (refiner.engine() == RefineEngine::Cpu) rs = refiner.refine(lights, 1.0);   // its last sums
-        refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {});
+        refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {}, nullptr, vct_direction);
         lightmap = baker.read_texture(refiner.output());
+        if (vct_direction) direction = baker.read_texture(refiner.direction_output());
         const double texels = double(std::max<std::size_t>(refiner.tracer().texel_count(), 1));
         refine_report = {{"seconds", seconds()},
                          {"paths", refiner.paths_since_reset()},
@@ -231,7 +234,7 @@ int run_bake(int argc, char** argv) {
         std::filesystem::path direction_out = out;
         direction_out.replace_extension(".direction.exr");
         if (auto d = args.get("--direction-out")) direction_out = *d;
-        write_image(direction_out, baker.read_texture(baker.direction()));
+        write_image(direction_out, direction);
         std::printf("wrote %s (directional specular: the gradient u)\n", direction_out.c_str());
     }
     if (auto preview = args.get("--preview")) write_image(*preview, preview_of(lightmap), exposure);

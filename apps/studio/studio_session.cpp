@@ -29,7 +29,7 @@ StudioSession::StudioSession(Scene scene, const AtlasStats& atlas, const Session
     renderer_->set_lights(server_->lights());
     // Directional specular: the view evaluates it for the studio's own eye.
     gi_ = std::make_unique<LightmapGi>(server_->published_lightmap(),
-                                       server_->directional() ? server_->baker().direction() : 0);
+                                       server_->directional() ? server_->published_direction() : 0);
     renderer_->set_gi(gi_.get());
     valid_texels_ = server_->baker().tsg().count_valid();
 }

@@ -1,0 +1,60 @@
+// Progressive refinement, directional specular (gi/lightmap_refiner.h): the
+// gradient u the clients get beside the refined RGB. A converged texel (its
+// RGB is then its path mean alone, shaders/refine_resolve.comp) publishes the
+// gradient of its paths' linear fit; every other texel keeps the cone
+// tracer's. Open texels are not blended: along the normal the fit's variance
+// per path is about 18 times the squared relative spread of the luminance,
+// so at few paths it is noise, while at the stop rule's SE it is within about
+// 0.1 (docs/refinement.md). Runs after refine_resolve.comp, whose texels to
+// replace it shares with dilation. Changed texels (by u_change_codes of the
+// stream's direction codes) are counted into the same counter.
+#include "common/brdf.glsl"
+#include "common/indirect.glsl"   // LC_DIRECTION_RANGE
+#include "gi/refine_state.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(std430, binding = 15) readonly buffer LcTexels { vec4 lc_texels[]; };   // origin + packed, normal + 0
+layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
+layout(std430, binding = 18) readonly buffer LcMoments { vec4 lc_moments[]; };
+layout(std430, binding = 19) buffer LcResolveCount { uint lc_changed; };
+layout(std430, binding = 21) readonly buffer LcDirections { vec4 lc_directions[]; };
+
+layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
+layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
+layout(rgba16f, binding = 1) uniform readonly image2D u_vct_direction;
+layout(rgba16f, binding = 2) uniform image2D u_out;
+
+uniform int u_resolution;
+uniform float u_change_codes;
+
+// gi/gpu_path_tracer.h directional_gradient: Cov(w)^-1 E[Y (w - 2n/3)] over
+// E[Y], Cov^-1 = 4 (I - n n^T) + 18 n n^T for cosine-distributed w.
+vec3 lc_path_gradient(vec3 y_dir, float sum_y, vec3 n) {
+    if (!(sum_y > 0.0)) return vec3(0.0);
+    float along = dot(y_dir, n);
+    vec3 gradient = 4.0 * (y_dir - along * n) + 18.0 * along * n;
+    return clamp(gradient / sum_y, vec3(-LC_DIRECTION_RANGE), vec3(LC_DIRECTION_RANGE));
+}
+
+void main() {
+    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(t, ivec2(u_resolution)))) return;
+    if (texelFetch(u_tsg_position, t, 0).w <= 0.0) return;   // padding: dilation fills it
+    vec4 value = imageLoad(u_vct_direction, t);
+    int i = imageLoad(u_texel_map, t).r;
+    if (i >= 0) {
+        vec4 sum = lc_sum[i];
+        vec4 mom = lc_moments[i];
+        if (sum.w > 0.0 && lc_refine_closed(sum, mom) && !lc_refine_buried(sum, mom))
+            value.xyz = lc_path_gradient(lc_directions[i].xyz, mom.x, lc_texels[2 * i + 1].xyz);
+    }
+    if (any(isnan(value))) value = imageLoad(u_vct_direction, t);
+    value = vec4(unpackHalf2x16(packHalf2x16(value.xy)), unpackHalf2x16(packHalf2x16(value.zw)));
+    vec4 old = imageLoad(u_out, t);
+    vec3 moved = abs(value.xyz - old.xyz) * (127.0 / LC_DIRECTION_RANGE);
+    if (u_change_codes > 0.0 && max(moved.x, max(moved.y, moved.z)) < u_change_codes) return;
+    if (value == old) return;
+    imageStore(u_out, t, value);
+    atomicAdd(lc_changed, 1u);
+}
