@@ -428,3 +428,43 @@ TEST_CASE("refinement, directional: converged texels publish their paths' gradie
     upload(-moment);
     CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) >= closed / 2);
 }
+
+TEST_CASE("refinement in the server, directional: the streamed gradient becomes the paths' once converged", "[refine][server][directional]") {
+    test::gl_context();
+    RenderServerOptions o = server_options(RefineEngine::Gpu);
+    o.bake.specular = SpecularMode::Directional;
+    o.fps = 2.0;
+    o.refine_ms = 400.0;
+    const Scene scene = test::atlased(load_scene("builtin:cornell"), kLightmap);
+    RenderServer server(scene, o);
+    REQUIRE(server.refiner());
+    REQUIRE(server.directional());
+    int frames = 0;
+    while (!server.refiner()->converged() && frames < 300) {
+        server.frame();
+        ++frames;
+    }
+    REQUIRE(server.refiner()->converged());
+    server.frame();
+    REQUIRE(server.published_direction() == server.refiner()->direction_output());
+    const FloatImage streamed = server.direction();
+    const FloatImage cones = server.baker().read_texture(server.baker().direction());
+    const std::vector<TexelEstimate> est = server.refiner()->tracer().read_estimates();
+    const std::vector<ReferenceTexel> texels = reference_texels(scene, kLightmap);
+    REQUIRE(texels.size() == est.size());
+    std::size_t paths_u = 0, differ = 0, counted = 0;
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        if (est[i].buried()) continue;
+        const glm::ivec2 t = server.refiner()->tracer().texel(i);
+        const glm::vec3 s(streamed.at(t.x, t.y)[0], streamed.at(t.x, t.y)[1], streamed.at(t.x, t.y)[2]);
+        const glm::vec3 c(cones.at(t.x, t.y)[0], cones.at(t.x, t.y)[1], cones.at(t.x, t.y)[2]);
+        const glm::vec3 expected = directional_gradient(est[i].y_dir, est[i].sum_y, texels[i].normal);
+        paths_u += glm::length(s - expected) < 2e-3f * (1.0f + glm::length(expected));
+        differ += glm::length(s - c) > 0.05f;
+        ++counted;
+    }
+    std::cout << "directional refinement in the server: " << paths_u << " of " << counted
+              << " texels stream their paths' gradient, " << differ << " differ from the cones' by more than 0.05\n";
+    CHECK(paths_u == counted);
+    CHECK(differ > counted / 2);
+}

@@ -136,8 +136,9 @@ int run_bake(int argc, char** argv) {
     add_gi_options(args);
     add_refine_options(args);
     args.option("--refine-seconds", "T",
-                "after the cone-traced bake, T seconds (wall clock) of GPU path tracing of every texel;\n"
-                "RGB becomes the inverse-variance blend of both, converging to the path-traced answer\n"
+                "after the cone-traced bake, T seconds (wall clock) of path tracing of every texel (--refine-engine);\n"
+                "RGB becomes the inverse-variance blend of both, converging to the path-traced answer, and with\n"
+                "--specular directional a converged texel's gradient u is its paths' fit\n"
                 "(0 = none; texels stop at --refine-target-se). See docs/refinement.md", "0")
         .option("--out", "LM.exr", "the lightmap (RGBA float EXR)")
         .option("--direction-out", "U.exr", "--specular directional: the gradient texture (xyz = u; default: LM.direction.exr\n"
