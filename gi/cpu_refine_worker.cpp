@@ -106,7 +106,7 @@ bool CpuRefineWorker::snapshot(std::vector<float>& sums, std::vector<float>& mom
         directions[4 * i] = s.y_dir.x;
         directions[4 * i + 1] = s.y_dir.y;
         directions[4 * i + 2] = s.y_dir.z;
-        directions[4 * i + 3] = 0.0f;
+        directions[4 * i + 3] = s.y_dir_norm2;
     }
     return true;
 }

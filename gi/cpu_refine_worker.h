@@ -52,7 +52,7 @@ public:
     // Per texel index, 1 = visible (traced first from the next sweep on).
     void set_visible(std::vector<std::uint8_t> visible);
     // Copies the sums out as the GPU layout: RGB sum + paths; sum Y, sum Y^2, back, dropped;
-    // the directional moment (Sums::y_dir) + 0. Returns false (and copies nothing) when
+    // the directional moment (Sums::y_dir) + Sums::y_dir_norm2. Returns false (and copies nothing) when
     // nothing changed since the last call.
     bool snapshot(std::vector<float>& sums, std::vector<float>& moments, std::vector<float>& directions);
     bool converged() const { return converged_.load(); }

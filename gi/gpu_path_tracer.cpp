@@ -73,10 +73,16 @@ float TexelEstimate::std_error() const {
 
 glm::vec3 directional_gradient(glm::vec3 y_dir_sum, float sum_y, glm::vec3 normal, float range) {
     if (!(sum_y > 0.0f)) return glm::vec3(0.0f);
-    // Cov^-1 = 4 (I - n n^T) + 18 n n^T; the paths' count cancels in the ratio.
-    const float along = glm::dot(y_dir_sum, normal);
-    const glm::vec3 gradient = 4.0f * (y_dir_sum - along * normal) + 18.0f * along * normal;
-    return glm::clamp(gradient / sum_y, glm::vec3(-range), glm::vec3(range));
+    // The paths' count cancels in the ratio.
+    return glm::clamp(gradient_fit(y_dir_sum, normal) / sum_y, glm::vec3(-range), glm::vec3(range));
+}
+
+float TexelEstimate::gradient_variance(glm::vec3 normal) const {
+    if (paths < 2.0f || !(sum_y > 0.0f)) return 0.0f;
+    const double n = paths, y = double(sum_y) / n;
+    const glm::vec3 mean = gradient_fit(y_dir, normal) / float(n);
+    const double var = std::max(0.0, (double(y_dir_norm2) - n * double(glm::dot(mean, mean))) / (n - 1.0));
+    return static_cast<float>(var / (y * y));
 }
 
 GpuPathTracer::GpuPathTracer(const Scene& scene, int resolution, const PathTracerOptions& options)
@@ -219,6 +225,7 @@ GpuPathTracer::GpuPathTracer(const Scene& scene, int resolution, const PathTrace
         map[std::size_t(t.y) * resolution + t.x] = GLint(texels_.size());
         all.push_back(GLuint(texels_.size()));
         texels_.emplace_back(t.x, t.y);
+        normals_.push_back(t.normal);
         texel_data.emplace_back(origin, glm::uintBitsToFloat(std::uint32_t(t.x) | (std::uint32_t(t.y) << 16)));
         texel_data.emplace_back(t.normal, 0.0f);
     }
@@ -316,6 +323,7 @@ std::vector<TexelEstimate> GpuPathTracer::read_estimates() const {
         out[i].back = m[i].z;
         out[i].dropped = m[i].w;
         out[i].y_dir = glm::vec3(d[i]);
+        out[i].y_dir_norm2 = d[i].w;
     }
     return out;
 }

@@ -33,6 +33,10 @@ struct TexelEstimate {
     float back = 0.0f;         // first hits on back faces
     float dropped = 0.0f;      // non-finite paths
     glm::vec3 y_dir{0.0f};     // sum of luminance x (arrival direction - 2n/3) (TexelPathSampler::Sums::y_dir)
+    float y_dir_norm2 = 0.0f;  // TexelPathSampler::Sums::y_dir_norm2
+    // Per-path variance of the fitted gradient (sum over components), over the mean luminance squared:
+    // what one path's u would scatter by (0 below two paths).
+    float gradient_variance(glm::vec3 normal) const;
     glm::vec3 mean() const { return paths > 0.0f ? sum / paths : glm::vec3(0.0f); }
     float luminance() const { return paths > 0.0f ? sum_y / paths : 0.0f; }
     // Standard error of the mean luminance (0 below two paths).
@@ -47,7 +51,7 @@ struct TexelEstimate {
 // constant is the mean luminance (the mean of w is 2n/3) and its gradient
 // Cov(w)^-1 E[Y (w - 2n/3)], Cov = diag(1/4, 1/4, 1/18) in the tangent frame;
 // u is the gradient over the constant, each component clamped to `range` (the
-// stream's). 0 without light.
+// stream's). 0 without light. (gradient_fit in gi/reference_tracer.h is the Cov^-1 part.)
 glm::vec3 directional_gradient(glm::vec3 y_dir_sum, float sum_y, glm::vec3 normal, float range = 4.0f);
 
 class GpuPathTracer {
@@ -60,6 +64,7 @@ public:
     std::size_t texel_count() const { return texels_.size(); }
     // Lightmap texel (x, y) of texel index i.
     glm::ivec2 texel(std::size_t i) const { return texels_[i]; }
+    glm::vec3 normal(std::size_t i) const { return normals_[i]; }   // its unit normal (the paths' hemisphere)
     std::size_t triangles() const { return triangles_; }
     int bvh_depth() const { return bvh_depth_; }
 
@@ -78,7 +83,7 @@ public:
                      const std::vector<float>& directions);
     GLuint sums() const { return sum_.id(); }            // vec4 per texel: RGB sum, paths
     GLuint moments() const { return moments_.id(); }     // vec4: sum Y, sum Y^2, back, dropped
-    GLuint directions() const { return directions_.id(); }   // vec4: the directional moment y_dir, 0
+    GLuint directions() const { return directions_.id(); }   // vec4: the directional moment y_dir, y_dir_norm2
     GLuint texel_map() const { return texel_map_.id(); } // R32I lightmap-sized: texel index, -1 = none
     GLuint texel_data() const { return texel_data_.id(); }   // 2 vec4 per texel: origin + packed (x, y), normal
     std::uint64_t paths_dispatched() const { return paths_traced_; }
@@ -93,6 +98,7 @@ private:
     Buffer nodes_, tri_geom_, tri_shade_, materials_, emitters_, texel_data_, sum_, moments_, directions_, all_work_, truncated_;
     Texture layers_, texel_map_;
     std::vector<glm::ivec2> texels_;
+    std::vector<glm::vec3> normals_;
     std::size_t triangles_ = 0;
     int bvh_depth_ = 0;
     float epsilon_ = 0.0f;

@@ -44,9 +44,10 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
       visible_(Texture::create(GL_TEXTURE_2D)),
       replace_(Texture::create(GL_TEXTURE_2D)),
       dilation_(resolution),
-      vct_paths_(options.vct_paths) {
+      vct_paths_(options.vct_paths),
+      vct_direction_paths_(options.vct_direction_paths) {
     if (!(options.target_rel_se > 0.0) || options.min_paths < 2 || options.max_paths < options.min_paths ||
-        options.max_paths_per_frame < 1 || !(options.vct_paths >= 0.0))
+        options.max_paths_per_frame < 1 || !(options.vct_paths >= 0.0) || !(options.vct_direction_paths >= 0.0))
         throw std::runtime_error("refinement: target SE > 0, min paths >= 2, max paths >= min paths, "
                                  "paths per frame >= 1 and VCT paths >= 0 are required");
     const GLsizeiptr texels = std::max<GLsizeiptr>(GLsizeiptr(tracer_.texel_count()), 1);
@@ -91,6 +92,8 @@ void LightmapRefiner::reset(const LightSet& lights) {
     floor_ = 0.0;
     vct_paths_ = options_.vct_paths;
     vct_rel_error_ = 0.0;
+    vct_direction_paths_ = options_.vct_direction_paths;
+    vct_direction_error_ = 0.0;
     paths_since_reset_ = 0;
     cursor_ = {0, 0, 0};
     next_estimate_ = std::chrono::steady_clock::now();
@@ -248,7 +251,7 @@ RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
     return stats;
 }
 
-void LightmapRefiner::measure_vct_error(GLuint vct) {
+void LightmapRefiner::measure_vct_error(GLuint vct, GLuint vct_direction) {
     FloatImage img;
     img.width = img.height = resolution_;
     img.rgba.resize(std::size_t(resolution_) * resolution_ * 4);
@@ -289,12 +292,42 @@ void LightmapRefiner::measure_vct_error(GLuint vct) {
         vct_paths_ = std::clamp(variance / e2, 0.25, 1e5);
         vct_rel_error_ = mean_y > 0.0 ? std::sqrt(std::max(error2, 0.0) / double(measured)) / (mean_y / double(measured)) : 0.0;
     }
+    if (vct_direction) measure_vct_direction_error(est, vct_direction);
+}
+
+void LightmapRefiner::measure_vct_direction_error(const std::vector<TexelEstimate>& est, GLuint vct_direction) {
+    FloatImage dir;
+    dir.width = dir.height = resolution_;
+    dir.rgba.resize(std::size_t(resolution_) * resolution_ * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(vct_direction, 0, GL_RGBA, GL_FLOAT, GLsizei(dir.rgba.size() * sizeof(float)), dir.rgba.data());
+    // As for RGB: the cone tracer's squared error with the paths' noise taken out, over the
+    // fit's per-path variance (both relative to the texel's luminance, as u is).
+    double error2 = 0.0, variance = 0.0;
+    std::size_t measured = 0;
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const TexelEstimate& e = est[i];
+        if (e.paths < float(options_.min_paths) || e.buried() || !(e.sum_y > 0.0f)) continue;
+        const glm::vec3 normal = tracer_.normal(i);
+        const double v = e.gradient_variance(normal);
+        const glm::ivec2 t = tracer_.texel(i);
+        const float* c = dir.at(t.x, t.y);
+        const glm::vec3 d = glm::vec3(c[0], c[1], c[2]) - directional_gradient(e.y_dir, e.sum_y, normal);
+        error2 += double(glm::dot(d, d)) - v / e.paths;
+        variance += v;
+        ++measured;
+    }
+    if (measured >= 64 && variance > 0.0) {
+        const double e2 = std::max(error2, 1e-6 * variance);
+        vct_direction_paths_ = std::clamp(variance / e2, 0.25, 1e5);
+        vct_direction_error_ = std::sqrt(std::max(error2, 0.0) / double(measured));
+    }
 }
 
 std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint buried, const ChangeThreshold& change,
                                      StageTimer* timer, GLuint vct_direction) {
     if (std::chrono::steady_clock::now() >= next_estimate_ || floor_ <= 0.0) {
-        measure_vct_error(vct);
+        measure_vct_error(vct, vct_direction);
         next_estimate_ = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long long>(options_.estimate_interval_s * 1000.0));
     }
@@ -346,6 +379,8 @@ void LightmapRefiner::resolve_direction(const TexelGBuffer& tsg, GLuint vct_dire
     direction_program_.use();
     direction_program_.set("u_resolution", resolution_);
     direction_program_.set("u_change_codes", change.codes);
+    direction_program_.set("u_vct_paths", float(vct_direction_paths_));
+    direction_program_.set("u_blend", options_.blend ? 1 : 0);
     set_state_uniforms(direction_program_);
     tsg.bind();
     glBindImageTexture(0, tracer_.texel_map(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32I);

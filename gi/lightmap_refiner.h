@@ -43,6 +43,10 @@ struct RefineOptions {
     // (shaders/refine_resolve.comp) until it is measured, then its measured
     // squared error over the per-path variance, every estimate_interval_s.
     double vct_paths = 16.0;
+    // The same for directional specular's gradient u (shaders/refine_direction.comp): how many
+    // paths the cone tracer's u is worth until measured (its squared error against the paths'
+    // fit over the fit's per-path variance; 52 measured on builtin:cornell 256², docs/refinement.md).
+    double vct_direction_paths = 50.0;
     double estimate_interval_s = 2.0;
     bool blend = true;             // false: publish the path-traced mean alone (diagnostics)
     // An open texel pools the paths of neighbours within this many texels on
@@ -115,6 +119,8 @@ public:
     const RefineOptions& options() const { return options_; }
     bool converged() const { return converged_; }
     double vct_paths() const { return vct_paths_; }   // the blend's current figure
+    double vct_direction_paths() const { return vct_direction_paths_; }   // the same for u
+    double vct_direction_error() const { return vct_direction_error_; }   // measured RMS |u_vct - u_paths| (0: not yet)
     double vct_rel_error() const { return vct_rel_error_; }   // measured RMS error of the VCT / mean (0: not yet)
     double ms_per_path() const { return ms_per_path_; }        // measured cost (wall ms per texel-path)
     std::uint64_t paths_since_reset() const { return paths_since_reset_; }
@@ -124,7 +130,8 @@ public:
     std::uint64_t max_paths_per_texel() const { return std::uint64_t(options_.max_paths); }
 
 private:
-    void measure_vct_error(GLuint vct);
+    void measure_vct_error(GLuint vct, GLuint vct_direction);
+    void measure_vct_direction_error(const std::vector<TexelEstimate>& est, GLuint vct_direction);
     RefineStats refine_on_cpu(GLuint visible, bool visible_fresh);
     void count_cpu_texels(RefineStats& stats) const;   // open / visible open / closed, from the worker
     void pool(const TexelGBuffer& tsg, StageTimer* timer);   // shaders/refine_pool.comp, when the sums changed
@@ -149,6 +156,7 @@ private:
     bool sums_changed_ = true;   // since the last pooling
     double floor_ = 0.0;
     double vct_paths_, vct_rel_error_ = 0.0;
+    double vct_direction_paths_, vct_direction_error_ = 0.0;
     double ms_per_path_ = 0.0;
     std::uint64_t paths_since_reset_ = 0;
     std::array<std::uint32_t, 3> cursor_{0, 0, 0};

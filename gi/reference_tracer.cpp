@@ -1024,6 +1024,11 @@ TexelPathSampler::~TexelPathSampler() = default;
 std::size_t TexelPathSampler::texel_count() const { return impl_->geometry->texels.size(); }
 const ReferenceTexel& TexelPathSampler::texel(std::size_t i) const { return impl_->geometry->texels[i]; }
 
+glm::vec3 gradient_fit(glm::vec3 moment, glm::vec3 normal) {
+    const float along = glm::dot(moment, normal);
+    return 4.0f * (moment - along * normal) + 18.0f * along * normal;
+}
+
 void TexelPathSampler::add_paths(std::size_t i, int paths, Sums& s) const {
     const Impl::Geometry& g = *impl_->geometry;
     PathTracer tracer(g.rays, g.emitters, impl_->lights, impl_->options, g.eps);
@@ -1052,8 +1057,11 @@ void TexelPathSampler::add_paths(std::size_t i, int paths, Sums& s) const {
         // Each part of the path's light weighs the direction it arrived from.
         const float y_origin = luminance(r.origin_emission);
         const glm::vec3 anchor = (2.0f / 3.0f) * t.normal;
-        s.y_dir += (y - y_origin) * (first - anchor);
-        if (y_origin > 0.0f) s.y_dir += y_origin * (r.origin_emission_dir - anchor);
+        glm::vec3 m = (y - y_origin) * (first - anchor);
+        if (y_origin > 0.0f) m += y_origin * (r.origin_emission_dir - anchor);
+        s.y_dir += m;
+        const glm::vec3 fitted = gradient_fit(m, t.normal);
+        s.y_dir_norm2 += glm::dot(fitted, fitted);
         s.rgb += L;
         s.paths += 1.0f;
         s.sum_y += y;

@@ -123,6 +123,11 @@ glm::vec3 reference_path_origin(const Scene& scene, const ReferenceTexel& texel,
 // progressive refinement's engine on machines whose GL is a software
 // rasterizer (there Embree is far faster than compute shaders). Texel i is
 // reference_texels(scene, resolution)[i], the GPU path tracer's order too.
+// Cov(w)^-1 m for cosine-distributed w around `normal`: 4 (I - n n^T) m + 18
+// n n^T m, the linear fit's gradient from a mean moment m (directional
+// specular; gi/gpu_path_tracer.h directional_gradient).
+glm::vec3 gradient_fit(glm::vec3 moment, glm::vec3 normal);
+
 class TexelPathSampler {
 public:
     struct Sums {
@@ -135,6 +140,7 @@ public:
         // 2n/3), world space: the moment the directional gradient is fitted
         // from (directional_gradient in gi/gpu_path_tracer.h).
         glm::vec3 y_dir{0.0f};
+        float y_dir_norm2 = 0.0f;     // sum over paths of |gradient_fit(the path's moment)|^2
     };
     TexelPathSampler(const Scene& scene, int resolution, int max_bounces = 16, int roulette_from = 3,
                      std::uint64_t seed = 1);

@@ -34,7 +34,9 @@ layout(std430, binding = 17) buffer LcAccum { vec4 lc_sum[]; };
 layout(std430, binding = 18) buffer LcMoments { vec4 lc_moments[]; };
 layout(std430, binding = 20) buffer LcTruncated { uint lc_truncated_paths; };   // paths cut by the step budget
 // Per texel: sum of luminance x (arrival direction - 2n/3), the moment
-// directional specular's gradient is fitted from (gi/gpu_path_tracer.h directional_gradient), + 0.
+// directional specular's gradient is fitted from (gi/gpu_path_tracer.h
+// directional_gradient); w: sum of |Cov^-1 m|^2 over paths (m: a path's
+// moment), for the gradient's per-path variance.
 layout(std430, binding = 21) buffer LcDirections { vec4 lc_directions[]; };
 
 uniform uint u_offset;          // first work entry of this dispatch
@@ -220,7 +222,9 @@ void main() {
         // Each part of the path's light weighs the direction it arrived from.
         float y_origin = lc_luminance(at_origin);
         vec3 anchor = (2.0 / 3.0) * n;
-        directional.xyz += (y - y_origin) * (first - anchor) + y_origin * (origin_dir - anchor);
+        vec3 m = (y - y_origin) * (first - anchor) + y_origin * (origin_dir - anchor);
+        float along = dot(m, n);
+        directional += vec4(m, dot(4.0 * (m - along * n) + 18.0 * along * n, 4.0 * (m - along * n) + 18.0 * along * n));
     }
     if (g_truncated) atomicAdd(lc_truncated_paths, 1u);
     lc_sum[texel] = sum;

@@ -1,13 +1,15 @@
 // Progressive refinement, directional specular (gi/lightmap_refiner.h): the
-// gradient u the clients get beside the refined RGB. A converged texel (its
-// RGB is then its path mean alone, shaders/refine_resolve.comp) publishes the
-// gradient of its paths' linear fit; every other texel keeps the cone
-// tracer's. Open texels are not blended: along the normal the fit's variance
-// per path is about 18 times the squared relative spread of the luminance,
-// so at few paths it is noise, while at the stop rule's SE it is within about
-// 0.1 (docs/refinement.md). Runs after refine_resolve.comp, whose texels to
-// replace it shares with dilation. Changed texels (by u_change_codes of the
-// stream's direction codes) are counted into the same counter.
+// gradient u the clients get beside the refined RGB, as RGB is blended
+// (shaders/refine_resolve.comp): the cone tracer's u and the gradient of the
+// texel's paths' linear fit by inverse variance, the cone tracer's counting as
+// u_vct_paths paths (its measured squared error against the paths' fit over
+// the fit's per-path variance, which is far larger than the luminance's:
+// along the normal about 18 times its squared relative spread), so the
+// weight of the paths is n / (n + u_vct_paths); a converged texel publishes
+// its paths' gradient alone. The texel's own paths (the pooled ones are RGB's
+// only). Runs after refine_resolve.comp, whose texels to replace it shares
+// with dilation. Changed texels (by u_change_codes of the stream's direction
+// codes) are counted into the same counter.
 #include "common/brdf.glsl"
 #include "common/indirect.glsl"   // LC_DIRECTION_RANGE
 #include "gi/refine_state.glsl"
@@ -26,6 +28,8 @@ layout(rgba16f, binding = 1) uniform readonly image2D u_vct_direction;
 layout(rgba16f, binding = 2) uniform image2D u_out;
 
 uniform int u_resolution;
+uniform float u_vct_paths;
+uniform int u_blend;            // 0: the paths' gradient alone (diagnostics)
 uniform float u_change_codes;
 
 // gi/gpu_path_tracer.h directional_gradient: Cov(w)^-1 E[Y (w - 2n/3)] over
@@ -46,8 +50,12 @@ void main() {
     if (i >= 0) {
         vec4 sum = lc_sum[i];
         vec4 mom = lc_moments[i];
-        if (sum.w > 0.0 && lc_refine_closed(sum, mom) && !lc_refine_buried(sum, mom))
-            value.xyz = lc_path_gradient(lc_directions[i].xyz, mom.x, lc_texels[2 * i + 1].xyz);
+        float n = sum.w;
+        if (n > 0.0 && !lc_refine_buried(sum, mom)) {
+            bool closed = lc_refine_closed(sum, mom);
+            float weight = u_blend != 0 && !closed ? n / (n + u_vct_paths) : 1.0;
+            value.xyz = mix(value.xyz, lc_path_gradient(lc_directions[i].xyz, mom.x, lc_texels[2 * i + 1].xyz), weight);
+        }
     }
     if (any(isnan(value))) value = imageLoad(u_vct_direction, t);
     value = vec4(unpackHalf2x16(packHalf2x16(value.xy)), unpackHalf2x16(packHalf2x16(value.zw)));

@@ -375,7 +375,7 @@ TEST_CASE("refinement in the server, CPU engine: paths are published even when n
     CHECK(published > 0);
 }
 
-TEST_CASE("refinement, directional: converged texels publish their paths' gradient, open ones the cone tracer's", "[refine][directional]") {
+TEST_CASE("refinement, directional: converged texels publish their paths' gradient, open ones the blend with the cone tracer's", "[refine][directional]") {
     BakeOptions bake = test::bake_options(kLightmap, 32, glm::vec3(0.0f, 1.0f, 3.0f));
     bake.specular = SpecularMode::Directional;
     auto b = test::bake_scene(make_builtin_scene("cornell"), bake);
@@ -406,22 +406,24 @@ TEST_CASE("refinement, directional: converged texels publish their paths' gradie
     REQUIRE(r.direction_output() != 0);
     const FloatImage vct = test::read_texture(b->baker->direction(), kLightmap);
     const FloatImage out = test::read_texture(r.direction_output(), kLightmap);
+    // The synthetic paths have no scatter, so nothing is measured: the prior weight holds.
+    REQUIRE(r.vct_direction_paths() == quick_options().vct_direction_paths);
+    const float open_weight = 4.0f / (4.0f + float(r.vct_direction_paths()));
     std::size_t closed = 0, open = 0, closed_ok = 0, open_ok = 0;
     for (std::size_t i = 0; i < n; ++i) {
         const glm::ivec2 t = r.tracer().texel(i);
         const float* o = out.at(t.x, t.y);
-        const float* v = vct.at(t.x, t.y);
-        if (i % 2 == 0) {
-            const glm::vec3 expected = directional_gradient(1000.0f * 0.5f * moment, 1000.0f * 0.5f, texels[i].normal);
-            closed_ok += glm::length(glm::vec3(o[0], o[1], o[2]) - expected) < 2e-3f * (1.0f + glm::length(expected));
-            ++closed;
-        } else {
-            open_ok += o[0] == v[0] && o[1] == v[1] && o[2] == v[2];
-            ++open;
-        }
+        const glm::vec3 published(o[0], o[1], o[2]);
+        const glm::vec3 cones(vct.at(t.x, t.y)[0], vct.at(t.x, t.y)[1], vct.at(t.x, t.y)[2]);
+        // Both kinds of texel have the same gradient per path.
+        const glm::vec3 paths = directional_gradient(0.5f * moment, 0.5f, texels[i].normal);
+        const glm::vec3 expected = i % 2 == 0 ? paths : glm::mix(cones, paths, open_weight);
+        const bool ok = glm::length(published - expected) < 2e-3f * (1.0f + glm::length(expected));
+        (i % 2 == 0 ? closed_ok : open_ok) += ok;
+        ++(i % 2 == 0 ? closed : open);
     }
     std::cout << "directional refinement: " << closed_ok << " of " << closed << " closed texels publish their paths' gradient, "
-              << open_ok << " of " << open << " open ones the cone tracer's\n";
+              << open_ok << " of " << open << " open ones the blend (paths' weight " << open_weight << ")\n";
     CHECK(closed_ok == closed);
     CHECK(open_ok == open);
     // Only the gradient moves: the resolve still counts (and so publishes) those texels.
@@ -459,7 +461,11 @@ TEST_CASE("refinement in the server, directional: the streamed gradient becomes 
         const glm::vec3 s(streamed.at(t.x, t.y)[0], streamed.at(t.x, t.y)[1], streamed.at(t.x, t.y)[2]);
         const glm::vec3 c(cones.at(t.x, t.y)[0], cones.at(t.x, t.y)[1], cones.at(t.x, t.y)[2]);
         const glm::vec3 expected = directional_gradient(est[i].y_dir, est[i].sum_y, texels[i].normal);
-        paths_u += glm::length(s - expected) < 2e-3f * (1.0f + glm::length(expected));
+        // A texel is re-sent only when a component moves by refine_change_codes of the
+        // stream's direction codes (4 / 127 each), so the last steps of the blend may not be.
+        const float codes = o.refine_change_codes * 4.0f / 127.0f;
+        const glm::vec3 off = glm::abs(s - expected);
+        paths_u += std::max(off.x, std::max(off.y, off.z)) <= codes + 2e-3f * (1.0f + glm::length(expected));
         differ += glm::length(s - c) > 0.05f;
         ++counted;
     }

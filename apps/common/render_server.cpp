@@ -578,7 +578,7 @@ double RenderServer::bitrate_kbps() const { return bytes_sent() * 8.0 / 1000.0 /
 nlohmann::json RenderServer::refine_status() const {
     if (!refiner_) return {{"enabled", false}};
     const double texels = double(std::max<std::size_t>(refiner_->tracer().texel_count(), 1));
-    return {{"enabled", true},
+    nlohmann::json status = {{"enabled", true},
             {"converged", refiner_->converged()},
             {"open_texels", last_refine_.open},
             {"visible_open_texels", last_refine_.visible_open},
@@ -588,6 +588,8 @@ nlohmann::json RenderServer::refine_status() const {
             {"vct_relative_error", refiner_->vct_rel_error()},
             {"budget_ms", options_.refine_ms},
             {"engine", to_string(refiner_->engine())}};
+    if (directional()) status["vct_direction_error"] = refiner_->vct_direction_error();   // RMS |u_cones - u_paths|
+    return status;
 }
 
 std::string RenderServer::status_json() const {

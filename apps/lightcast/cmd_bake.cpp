@@ -222,6 +222,8 @@ int run_bake(int argc, char** argv) {
                          {"paths_per_second", double(refiner.paths_since_reset()) / std::max(seconds(), 1e-9)},
                          {"vct_relative_error_measured", refiner.vct_rel_error()},
                          {"vct_worth_paths", refiner.vct_paths()},
+                         {"vct_direction_error_measured", refiner.vct_direction_error()},
+                         {"vct_direction_worth_paths", refiner.vct_direction_paths()},
                          {"target_rel_se", ro.target_rel_se},
                          {"engine", to_string(refiner.engine())},
                          {"cpu_threads", refiner.cpu_threads()}};
