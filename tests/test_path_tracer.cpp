@@ -197,11 +197,12 @@ glm::dvec3 one_wall_gradient(glm::vec3 p, int k = 512) {
 
 struct GradientAgreement {
     glm::dvec3 mean_truth{0.0}, mean_difference{0.0}, se{0.0};
+    double squared_error = 0.0, predicted = 0.0;   // mean |u - truth|^2, and the paths' own variance / n
     std::size_t texels = 0;
 };
 
 // Over floor texels away from the walls: path gradients (per texel, from
-// `gradient_of(i)`) against the quadrature.
+// `gradient_of(i)`: u and its variance over the paths taken) against the quadrature.
 template <class GradientOf>
 GradientAgreement compare_gradients(const std::vector<ReferenceTexel>& texels, GradientOf gradient_of) {
     GradientAgreement a;
@@ -210,7 +211,10 @@ GradientAgreement compare_gradients(const std::vector<ReferenceTexel>& texels, G
         const ReferenceTexel& t = texels[i];
         if (t.normal.y < 0.99f || std::abs(t.position.x) > 0.7f || std::abs(t.position.z) > 0.7f) continue;
         const glm::dvec3 truth = one_wall_gradient(t.position);
-        const glm::dvec3 d = glm::dvec3(gradient_of(i)) - truth;
+        const auto [u, variance] = gradient_of(i);
+        const glm::dvec3 d = glm::dvec3(u) - truth;
+        a.squared_error += glm::dot(d, d);
+        a.predicted += variance;
         a.mean_truth += truth;
         a.mean_difference += d;
         sum_d2 += d * d;
@@ -220,6 +224,8 @@ GradientAgreement compare_gradients(const std::vector<ReferenceTexel>& texels, G
     const double n = double(a.texels);
     a.mean_truth /= n;
     a.mean_difference /= n;
+    a.squared_error /= n;
+    a.predicted /= n;
     a.se = glm::sqrt(glm::max(sum_d2 / n - a.mean_difference * a.mean_difference, glm::dvec3(0.0)) / (n - 1.0));
     return a;
 }
@@ -228,7 +234,7 @@ void check_gradients(const GradientAgreement& a, const char* who) {
     std::cout << who << ": one-wall box, " << a.texels << " floor texels: true gradient " << a.mean_truth.x << " "
               << a.mean_truth.y << " " << a.mean_truth.z << ", mean difference " << a.mean_difference.x << " "
               << a.mean_difference.y << " " << a.mean_difference.z << " (SE " << a.se.x << " " << a.se.y << " " << a.se.z
-              << ")\n";
+              << "); squared error " << a.squared_error << " against the paths' own variance " << a.predicted << "\n";
     REQUIRE(a.texels > 30);
     // The light comes from +x and from below the horizon's height: the field
     // has a real gradient, which a wrong attribution of the next-event part
@@ -246,12 +252,20 @@ TEST_CASE("path tracers: directional specular's gradient from paths matches the 
     SECTION("embree (the refinement's cpu engine)") {
         TexelPathSampler sampler(scene, 32);
         std::vector<TexelPathSampler::Sums> sums(sampler.texel_count());
-        check_gradients(compare_gradients(texels,
+        const GradientAgreement a = compare_gradients(texels,
                                           [&](std::size_t i) {
                                               sampler.add_paths(i, 1024, sums[i]);
-                                              return directional_gradient(sums[i].y_dir, sums[i].sum_y, texels[i].normal);
-                                          }),
-                        "embree");
+                                              TexelEstimate e;
+                                              e.paths = sums[i].paths;
+                                              e.sum_y = sums[i].sum_y;
+                                              e.y_dir = sums[i].y_dir;
+                                              e.y_dir_norm2 = sums[i].y_dir_norm2;
+                                              return std::pair(directional_gradient(e.y_dir, e.sum_y, texels[i].normal),
+                                                               e.gradient_variance(texels[i].normal) / e.paths);
+                                          });
+        check_gradients(a, "embree");
+        // Stratified first directions: the per-path variance overstates the error (docs/refinement.md).
+        CHECK(a.squared_error < 1.2 * a.predicted);
     }
     SECTION("gpu") {
         LightSet lights(64);
@@ -259,11 +273,14 @@ TEST_CASE("path tracers: directional specular's gradient from paths matches the 
         REQUIRE(tracer.texel_count() == texels.size());
         tracer.trace_all(lights, 256);
         const std::vector<TexelEstimate> est = tracer.read_estimates();
-        check_gradients(compare_gradients(texels,
-                                          [&](std::size_t i) {
-                                              return directional_gradient(est[i].y_dir, est[i].sum_y, texels[i].normal);
-                                          }),
-                        "gpu");
+        const GradientAgreement a =
+            compare_gradients(texels, [&](std::size_t i) {
+                return std::pair(directional_gradient(est[i].y_dir, est[i].sum_y, texels[i].normal),
+                                 est[i].gradient_variance(texels[i].normal) / est[i].paths);
+            });
+        check_gradients(a, "gpu");
+        // Independent paths: the per-path variance predicts the error (what the blend's weight rests on).
+        CHECK(a.squared_error == Approx(a.predicted).epsilon(0.35));
     }
 }
 
