@@ -138,7 +138,7 @@ int run_bake(int argc, char** argv) {
     args.option("--refine-seconds", "T",
                 "after the cone-traced bake, T seconds (wall clock) of path tracing of every texel (--refine-engine);\n"
                 "RGB becomes the inverse-variance blend of both, converging to the path-traced answer, and with\n"
-                "--specular directional a converged texel's gradient u is its paths' fit\n"
+                "--specular directional the gradient u is refined the same way\n"
                 "(0 = none; texels stop at --refine-target-se). See docs/refinement.md", "0")
         .option("--out", "LM.exr", "the lightmap (RGBA float EXR)")
         .option("--direction-out", "U.exr", "--specular directional: the gradient texture (xyz = u; default: LM.direction.exr\n"
