@@ -113,5 +113,88 @@ nlohmann::json class_errors_json(const std::vector<ClassError>& errors) {
     return j;
 }
 
-}  // namespace lc
+namespace {
 
+// The client's specular for reflection direction r: lc_specular_directional.
+double directional_specular(double y, glm::vec3 u, glm::vec3 n, glm::vec3 r, float cap_mean) {
+    return y * std::max(1.0 + double(glm::dot(u, cap_mean * r - (2.0f / 3.0f) * n)), 0.0);
+}
+
+}  // namespace
+
+DirectionError direction_error(const FloatImage& test, const FloatImage& reference, const FloatImage& anchor,
+                               const std::vector<std::uint8_t>& mask, const std::vector<DirectionTexel>& texels,
+                               float tan_half) {
+    if (test.width != reference.width || test.height != reference.height || anchor.width != reference.width ||
+        anchor.height != reference.height || mask.size() != std::size_t(reference.width) * reference.height)
+        throw std::invalid_argument("direction_error: the direction textures, the anchor and the mask differ in size");
+    DirectionError e;
+    e.tan_half = tan_half;
+    const float cap_mean = 0.5f * (1.0f + 1.0f / std::sqrt(1.0f + tan_half * tan_half));
+    // 4 x 8 cosine-distributed directions (midpoints) in the texel's tangent frame.
+    std::vector<glm::vec3> local;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 8; ++j) {
+            const double u1 = (i + 0.5) / 4.0, u2 = (j + 0.5) / 8.0, r = std::sqrt(u1), phi = 6.283185307179586 * u2;
+            local.emplace_back(float(r * std::cos(phi)), float(r * std::sin(phi)), float(std::sqrt(1.0 - u1)));
+        }
+    double along2 = 0.0, across2 = 0.0, spec2 = 0.0, none2 = 0.0, spec_ref = 0.0;
+    std::size_t samples = 0;
+    for (const DirectionTexel& t : texels) {
+        if (t.x < 0 || t.y < 0 || t.x >= reference.width || t.y >= reference.height) continue;
+        if (!mask[std::size_t(t.y) * reference.width + t.x]) continue;
+        const float* a = test.at(t.x, t.y);
+        const float* b = reference.at(t.x, t.y);
+        const glm::vec3 ut(a[0], a[1], a[2]), ur(b[0], b[1], b[2]);
+        const double y = lightmap_luminance(anchor.at(t.x, t.y));
+        if (!std::isfinite(ut.x + ut.y + ut.z) || !std::isfinite(ur.x + ur.y + ur.z) || !std::isfinite(y)) continue;
+        const glm::vec3 n = glm::normalize(t.normal);
+        const glm::vec3 d = ut - ur;
+        const double along = glm::dot(d, n);
+        along2 += along * along;
+        e.along_bias += along;
+        across2 += glm::dot(d - float(along) * n, d - float(along) * n);
+        e.mean_test_length += glm::length(ut);
+        e.mean_reference_length += glm::length(ur);
+        const glm::vec3 tangent = glm::normalize(std::abs(n.z) < 0.9f ? glm::cross(n, glm::vec3(0, 0, 1)) : glm::cross(n, glm::vec3(1, 0, 0)));
+        const glm::vec3 bitangent = glm::cross(n, tangent);
+        for (const glm::vec3& q : local) {
+            const glm::vec3 r = q.x * tangent + q.y * bitangent + q.z * n;
+            const double sr = directional_specular(y, ur, n, r, cap_mean);
+            const double st = directional_specular(y, ut, n, r, cap_mean);
+            const double s0 = directional_specular(y, glm::vec3(0.0f), n, r, cap_mean);
+            spec2 += (st - sr) * (st - sr);
+            none2 += (s0 - sr) * (s0 - sr);
+            spec_ref += sr;
+            ++samples;
+        }
+        ++e.compared;
+    }
+    if (e.compared == 0) return e;
+    const double n = double(e.compared);
+    e.along_rms = std::sqrt(along2 / n);
+    e.along_bias /= n;
+    e.across_rms = std::sqrt(across2 / n);
+    e.mean_test_length /= n;
+    e.mean_reference_length /= n;
+    const double mean_spec = spec_ref / double(samples);
+    if (mean_spec > 0.0) {
+        e.specular_relative_rmse = std::sqrt(spec2 / double(samples)) / mean_spec;
+        e.no_gradient_relative_rmse = std::sqrt(none2 / double(samples)) / mean_spec;
+    }
+    return e;
+}
+
+nlohmann::json direction_error_json(const DirectionError& e) {
+    return {{"compared", e.compared},
+            {"along_normal_rms", e.along_rms},
+            {"along_normal_bias", e.along_bias},
+            {"across_normal_rms", e.across_rms},
+            {"mean_test_length", e.mean_test_length},
+            {"mean_reference_length", e.mean_reference_length},
+            {"specular_relative_rmse", e.specular_relative_rmse},
+            {"no_gradient_specular_relative_rmse", e.no_gradient_relative_rmse},
+            {"specular_cap_tan", e.tan_half}};
+}
+
+}  // namespace lc

@@ -5,6 +5,7 @@
 
 #include "engine/image_io.h"
 
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -100,6 +101,33 @@ std::vector<ClassError> lightmap_error_by_class(const FloatImage& test, const Fl
 
 // The numbers as JSON (the keys bench error and bench sweep write), and
 // {class name: numbers} for the per-class errors.
+// Directional specular's gradient u (gi/cone_trace.glsl, xyz of a direction
+// texture) against a reference u, e.g. a bake refined until converged
+// (docs/refinement.md), over `texels` (lightmap position and unit normal,
+// as reference_texels gives them) where the mask is set and both are
+// finite: the RMS of the difference along and across the normal, and what
+// it does to the client's specular: the model's cap mean
+// (common/indirect.glsl lc_specular_directional) for 32 cosine-distributed
+// reflection directions per texel, caps of tan(half angle) `tan_half`,
+// anchored at the luminance of `anchor`'s RGB, as a relative RMS against the
+// same with the reference u, and that of u = 0 (no gradient).
+struct DirectionTexel {
+    int x = 0, y = 0;
+    glm::vec3 normal{0.0f, 0.0f, 1.0f};
+};
+struct DirectionError {
+    std::size_t compared = 0;
+    double along_rms = 0.0, along_bias = 0.0, across_rms = 0.0;   // of u_test - u_reference
+    double mean_test_length = 0.0, mean_reference_length = 0.0;   // mean |u|
+    double specular_relative_rmse = 0.0;       // client specular, u_test against u_reference
+    double no_gradient_relative_rmse = 0.0;    // the same for u = 0
+    float tan_half = 0.25f;
+};
+DirectionError direction_error(const FloatImage& test, const FloatImage& reference, const FloatImage& anchor,
+                               const std::vector<std::uint8_t>& mask, const std::vector<DirectionTexel>& texels,
+                               float tan_half = 0.25f);
+nlohmann::json direction_error_json(const DirectionError& e);
+
 nlohmann::json lightmap_error_json(const LightmapError& e);
 nlohmann::json class_errors_json(const std::vector<ClassError>& errors);
 

@@ -83,6 +83,11 @@ cli_test(render.gi-lightmap ok "gi lightmap"
          ${LC} render --gi lightmap --lightmap 64 --voxels 32 --size 48x36 --out ${CLI_OUT}/gi-lightmap.png)
 cli_test(render.gi-screen-vct ok "gi screen-vct"
          ${LC} render --gi screen-vct --aov indirect --lightmap 64 --voxels 32 --size 48x36 --out ${CLI_OUT}/gi-vct.png)
+cli_test(error.direction-pair fail "--vct-direction and --reference-direction go together"
+         ${LC} bench error --vct ${CLI_OUT}/a.exr --reference ${CLI_OUT}/b.exr --vct-direction ${CLI_OUT}/c.exr)
+cli_test(error.direction-scene fail "--vct-direction needs --scene"
+         ${LC} bench error --vct ${CLI_OUT}/a.exr --reference ${CLI_OUT}/b.exr --vct-direction ${CLI_OUT}/c.exr
+         --reference-direction ${CLI_OUT}/d.exr)
 cli_test(error.bad-gi fail "--gi magic: expected none, lightmap or screen-vct" ${LC} render --gi magic --out ${CLI_OUT}/x.png)
 cli_test(error.bad-voxels fail "--voxels must be a power of two" ${LC} bake --voxels 100 --out ${CLI_OUT}/x.exr)
 foreach(mode vrlm cloud-baking)

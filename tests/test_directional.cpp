@@ -3,6 +3,7 @@
 // the luminance of RGB), and the scheduler that no longer needs the eye.
 #include "engine/scene_loader.h"
 #include "gi/cone_tracer.h"
+#include "gi/lightmap_error.h"
 #include "gi/update_scheduler.h"
 #include "streaming/lightmap_codec.h"
 #include "tests/gi_fixture.h"
@@ -337,4 +338,41 @@ TEST_CASE("directional: a light change then a completed fill gives a fresh bake'
               << worst << "\n";
     CHECK(listed_frames > 10);
     CHECK(worst <= 1e-3);
+}
+
+TEST_CASE("direction error: the gradient's difference along and across the normal, and in the client's specular", "[directional]") {
+    // Four texels of a 2 x 2 map, normals +y; reference u = (0.5, 0.3, -0.2), anchor luminance 1.
+    FloatImage reference, anchor, same, offset, zero;
+    for (FloatImage* img : {&reference, &anchor, &same, &offset, &zero}) {
+        img->width = img->height = 2;
+        img->rgba.assign(16, 0.0f);
+    }
+    std::vector<DirectionTexel> texels;
+    for (int i = 0; i < 4; ++i) {
+        texels.push_back({i % 2, i / 2, glm::vec3(0.0f, 1.0f, 0.0f)});
+        const glm::vec3 u(0.5f, 0.3f, -0.2f);
+        for (int c = 0; c < 3; ++c) {
+            reference.rgba[4 * i + c] = same.rgba[4 * i + c] = u[c];
+            offset.rgba[4 * i + c] = u[c] + (c == 1 ? 0.4f : 0.0f);
+            anchor.rgba[4 * i + c] = 1.0f;
+        }
+    }
+    std::vector<std::uint8_t> mask(4, 1);
+    const DirectionError none = direction_error(same, reference, anchor, mask, texels);
+    CHECK(none.compared == 4);
+    CHECK(none.along_rms == 0.0);
+    CHECK(none.across_rms == 0.0);
+    CHECK(none.specular_relative_rmse == 0.0);
+    CHECK(none.no_gradient_relative_rmse > 0.1);
+    const DirectionError along = direction_error(offset, reference, anchor, mask, texels);
+    CHECK(along.along_rms == Approx(0.4).epsilon(1e-5));
+    CHECK(along.along_bias == Approx(0.4).epsilon(1e-5));
+    CHECK(along.across_rms == Approx(0.0).margin(1e-6));
+    CHECK(along.specular_relative_rmse > 0.0);
+    // u = 0 as the test is the no-gradient figure itself.
+    const DirectionError flat = direction_error(zero, reference, anchor, mask, texels);
+    CHECK(flat.specular_relative_rmse == Approx(flat.no_gradient_relative_rmse));
+    // Masked-out texels are not compared.
+    mask[0] = 0;
+    CHECK(direction_error(offset, reference, anchor, mask, texels).compared == 3);
 }

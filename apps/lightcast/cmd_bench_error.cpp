@@ -1,6 +1,7 @@
 // lightcast bench error: a VCT lightmap against the path-traced reference
 // (`bake --reference`), on the texels the reference holds values for, in all
-// and per surface class.
+// and per surface class; optionally directional specular's gradient against a
+// reference gradient (a converged refined bake's).
 #include "apps/common/cli_args.h"
 #include "apps/common/gi_setup.h"
 #include "apps/common/scene_setup.h"
@@ -55,17 +56,32 @@ int run_bench_error(int argc, char** argv) {
                    "max(reference, floor), floor = FRACTION x mean reference), max error, bias, mean ratio;\n"
                    "and the same per surface class (up, down, vertical; interior, exterior; enclosed,\n"
                    "not_enclosed: docs/reference.md) when the classes are known: from --scene (with the\n"
-                   "scene flags of the bakes), else REF.classes.png.");
+                   "scene flags of the bakes), else REF.classes.png.\n"
+                   "With --vct-direction and --reference-direction (and --scene, for the normals): directional\n"
+                   "specular's gradient u against a reference u, e.g. 'bake --specular directional\n"
+                   "--refine-seconds T' run until converged (docs/refinement.md): RMS of the difference along and\n"
+                   "across the normal, and the client's specular (32 cosine-distributed reflection directions per\n"
+                   "texel, anchored at the reference's luminance) as a relative RMS, beside that of u = 0.");
     add_scene_options(args);
     args.option("--vct", "LM.exr", "the lightmap to measure ('lightcast bake --out')")
         .option("--reference", "REF.exr", "the reference ('lightcast bake --reference --out')")
         .option("--floor", "FRACTION", "relative-error floor as a fraction of the mean reference", "0.01")
+        .option("--vct-direction", "U.exr", "the gradient texture to measure ('bake --specular directional': LM.direction.exr)")
+        .option("--reference-direction", "U.exr", "the reference gradient (a converged refined bake's LM.direction.exr)")
+        .option("--specular-tan", "X", "the caps' tan(half angle) for the client's specular (roughness^2; 0.05..1)", "0.25")
         .option("--json", "OUT.json", "also write the numbers as JSON");
     if (!args.parse(argc, argv, 2)) {
         std::fputs(args.help().c_str(), stdout);
         return 0;
     }
     const std::string vct_path = args.require("--vct"), ref_path = args.require("--reference");
+    const float tan_half = parse_float("--specular-tan", args.require("--specular-tan"));
+    if (args.has("--vct-direction") || args.has("--reference-direction")) {
+        if (!args.has("--vct-direction") || !args.has("--reference-direction"))
+            throw UsageError("--vct-direction and --reference-direction go together");
+        if (!args.has("--scene")) throw UsageError("--vct-direction needs --scene (the texels' normals)");
+        if (!(tan_half >= 0.05f && tan_half <= 1.0f)) throw UsageError("--specular-tan must be in [0.05, 1]");
+    }
     LightmapErrorOptions options;
     options.floor_fraction = parse_float("--floor", args.require("--floor"));
     if (!(options.floor_fraction >= 0.0)) throw UsageError("--floor must be >= 0");
@@ -100,6 +116,27 @@ int run_bench_error(int argc, char** argv) {
             }
             print_error(c.name, c.error);
         }
+    }
+    if (args.has("--vct-direction") || args.has("--reference-direction")) {
+        const std::string test_path = args.require("--vct-direction"), ref_dir_path = args.require("--reference-direction");
+        const FloatImage test_u = read_exr(test_path), ref_u = read_exr(ref_dir_path);
+        for (const auto& [path, img] : {std::pair(test_path, &test_u), std::pair(ref_dir_path, &ref_u)})
+            if (img->width != ref.width || img->height != ref.height)
+                throw UsageError(path + " is " + std::to_string(img->width) + "x" + std::to_string(img->height) +
+                                 ", the reference " + std::to_string(ref.width) + "x" + std::to_string(ref.height));
+        Scene scene = load_scene_from_args(args);
+        atlas_for_lightmap(scene, ref.width);
+        std::vector<DirectionTexel> texels;
+        for (const ReferenceTexel& t : reference_texels(scene, ref.width)) texels.push_back({t.x, t.y, t.normal});
+        const DirectionError d = direction_error(test_u, ref_u, ref, mask, texels, tan_half);
+        if (d.compared == 0) throw std::runtime_error("no texel to compare the gradients on (same scene and --lightmap?)");
+        j["direction"] = direction_error_json(d);
+        j["direction"]["vct"] = test_path;
+        j["direction"]["reference"] = ref_dir_path;
+        std::printf("%-12s %7zu texels: u - reference u along the normal RMS %.4f (mean %+.4f), across RMS %.4f; mean |u| "
+                    "%.4f against %.4f; client specular (caps of tan %.2f) relative RMS %.4f (u = 0: %.4f)\n",
+                    "direction", d.compared, d.along_rms, d.along_bias, d.across_rms, d.mean_test_length,
+                    d.mean_reference_length, d.tan_half, d.specular_relative_rmse, d.no_gradient_relative_rmse);
     }
     if (auto path = args.get("--json")) {
         std::ofstream f(*path);
