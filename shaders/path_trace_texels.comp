@@ -224,7 +224,8 @@ void main() {
         vec3 anchor = (2.0 / 3.0) * n;
         vec3 m = (y - y_origin) * (first - anchor) + y_origin * (origin_dir - anchor);
         float along = dot(m, n);
-        directional += vec4(m, dot(4.0 * (m - along * n) + 18.0 * along * n, 4.0 * (m - along * n) + 18.0 * along * n));
+        vec3 fitted = 4.0 * (m - along * n) + 18.0 * along * n;   // Cov^-1 m (gi/reference_tracer.h gradient_fit)
+        directional += vec4(m, dot(fitted, fitted));
     }
     if (g_truncated) atomicAdd(lc_truncated_paths, 1u);
     lc_sum[texel] = sum;
