@@ -40,6 +40,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
       counts_(Buffer::create()),
       changed_(Buffer::create()),
       pooled_(Buffer::create()),
+      pooled_directions_(Buffer::create()),
       output_(Texture::create(GL_TEXTURE_2D)),
       visible_(Texture::create(GL_TEXTURE_2D)),
       replace_(Texture::create(GL_TEXTURE_2D)),
@@ -55,6 +56,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     glNamedBufferStorage(counts_.id(), 4 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(changed_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(pooled_.id(), texels * 4 * sizeof(float), nullptr, 0);
+    glNamedBufferStorage(pooled_directions_.id(), texels * 4 * sizeof(float), nullptr, 0);
     glTextureStorage2D(output_.id(), 1, GL_RGBA16F, resolution, resolution);
     glTextureParameteri(output_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(output_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -391,6 +393,9 @@ void LightmapRefiner::resolve_direction(const TexelGBuffer& tsg, GLuint vct_dire
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, changed_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, tracer_.directions());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, pooled_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, pooled_directions_.id());
+    direction_program_.set("u_pooled", options_.filter_radius > 0 ? 1 : 0);
     const GLuint groups = GLuint((resolution_ + 7) / 8);
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -410,6 +415,8 @@ void LightmapRefiner::pool(const TexelGBuffer& tsg, StageTimer* timer) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, pooled_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, tracer_.directions());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, pooled_directions_.id());
     const GLuint groups = GLuint((resolution_ + 7) / 8);
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

@@ -149,6 +149,7 @@ private:
     void resolve_direction(const TexelGBuffer& tsg, GLuint vct_direction, const ChangeThreshold& change);
     Program list_program_, pool_program_, resolve_program_, direction_program_;
     Buffer work_, counts_, changed_, pooled_;   // pooled_: vec4 per texel, RGB sum + weighted paths
+    Buffer pooled_directions_;                  // vec4 per texel: directional moment + luminance sum, pooled alike
     Texture output_, visible_, replace_;   // replace_: R8, the texels dilation fills
     Texture direction_output_;             // made by the first directional resolve
     Dilation dilation_;

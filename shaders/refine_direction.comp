@@ -6,8 +6,8 @@
 // the fit's per-path variance, which is far larger than the luminance's:
 // along the normal about 18 times its squared relative spread), so the
 // weight of the paths is n / (n + u_vct_paths); a converged texel publishes
-// its paths' gradient alone. The texel's own paths (the pooled ones are RGB's
-// only). Runs after refine_resolve.comp, whose texels to replace it shares
+// its paths' gradient alone. An open texel's paths are its neighbours' pooled
+// with its own, as for RGB (refine_pool.comp). Runs after refine_resolve.comp, whose texels to replace it shares
 // with dilation. Changed texels (by u_change_codes of the stream's direction
 // codes) are counted into the same counter.
 #include "common/brdf.glsl"
@@ -21,6 +21,8 @@ layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
 layout(std430, binding = 18) readonly buffer LcMoments { vec4 lc_moments[]; };
 layout(std430, binding = 19) buffer LcResolveCount { uint lc_changed; };
 layout(std430, binding = 21) readonly buffer LcDirections { vec4 lc_directions[]; };
+layout(std430, binding = 20) readonly buffer LcPooled { vec4 lc_pooled[]; };   // RGB sum, weighted paths
+layout(std430, binding = 22) readonly buffer LcPooledDirections { vec4 lc_pooled_directions[]; };   // moment, sum Y
 
 layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
 layout(r32i, binding = 0) uniform readonly iimage2D u_texel_map;
@@ -30,6 +32,7 @@ layout(rgba16f, binding = 2) uniform image2D u_out;
 uniform int u_resolution;
 uniform float u_vct_paths;
 uniform int u_blend;            // 0: the paths' gradient alone (diagnostics)
+uniform int u_pooled;           // 0: pooling is off (bindings 20 and 22 are not written)
 uniform float u_change_codes;
 
 // gi/gpu_path_tracer.h directional_gradient: Cov(w)^-1 E[Y (w - 2n/3)] over
@@ -53,8 +56,11 @@ void main() {
         float n = sum.w;
         if (n > 0.0 && !lc_refine_buried(sum, mom)) {
             bool closed = lc_refine_closed(sum, mom);
-            float weight = u_blend != 0 && !closed ? n / (n + u_vct_paths) : 1.0;
-            value.xyz = mix(value.xyz, lc_path_gradient(lc_directions[i].xyz, mom.x, lc_texels[2 * i + 1].xyz), weight);
+            bool pooled = u_pooled != 0 && !closed;
+            vec4 moment = pooled ? lc_pooled_directions[i] : vec4(lc_directions[i].xyz, mom.x);
+            float paths = pooled ? lc_pooled[i].w : n;
+            float weight = u_blend != 0 && !closed ? paths / (paths + u_vct_paths) : 1.0;
+            value.xyz = mix(value.xyz, lc_path_gradient(moment.xyz, moment.w, lc_texels[2 * i + 1].xyz), weight);
         }
     }
     if (any(isnan(value))) value = imageLoad(u_vct_direction, t);

@@ -8,6 +8,9 @@
 // the pooling fades out where it would bias (gradients, contact shadows);
 // a converged texel publishes its own paths alone (refine_resolve.comp).
 // Runs only when the sums changed; the resolve of every frame reads its result.
+// The directional moments (directional specular's gradient,
+// refine_direction.comp) are pooled with the same weights, with the
+// luminance sums they are divided by.
 #include "gi/refine_state.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -15,6 +18,8 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 17) readonly buffer LcAccum { vec4 lc_sum[]; };
 layout(std430, binding = 18) readonly buffer LcMoments { vec4 lc_moments[]; };
 layout(std430, binding = 20) writeonly buffer LcPooled { vec4 lc_pooled[]; };
+layout(std430, binding = 21) readonly buffer LcDirections { vec4 lc_directions[]; };   // moment, |Cov^-1 m|^2
+layout(std430, binding = 22) writeonly buffer LcPooledDirections { vec4 lc_pooled_directions[]; };   // moment, sum Y
 
 layout(binding = 5) uniform sampler2D u_tsg_position;   // w = validity
 layout(binding = 6) uniform sampler2D u_tsg_normal;
@@ -29,9 +34,11 @@ uniform float u_filter_sigmas;  // neighbours whose mean differs by more standar
 // Squared standard error of a texel's mean luminance.
 float lc_mean_se2(vec4 sum, vec4 mom) { return lc_refine_variance(sum, mom) / sum.w; }
 
-// The texel's paths pooled with its neighbours': RGB sum + weighted path count.
-vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
+// The texel's paths pooled with its neighbours': RGB sum + weighted path
+// count; `directional`: the directional moment + luminance sum, pooled alike.
+vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom, int i, out vec4 directional) {
     vec4 pooled = sum;
+    directional = vec4(lc_directions[i].xyz, mom.x);
     if (u_filter_radius <= 0 || sum.w < 2.0) return pooled;
     float h = lc_texel_world_size(t, u_resolution);
     if (h <= 0.0) return pooled;
@@ -53,6 +60,7 @@ vec4 lc_pool(ivec2 t, vec4 sum, vec4 mom) {
             float z2 = diff * diff / (u_filter_sigmas * u_filter_sigmas * (se2 + lc_mean_se2(sj, mj)));
             float w = exp(-0.5 * z2);
             pooled += w * sj;
+            directional += w * vec4(lc_directions[j].xyz, mj.x);
         }
     return pooled;
 }
@@ -64,5 +72,7 @@ void main() {
     if (i < 0) return;
     vec4 sum = lc_sum[i];
     vec4 mom = lc_moments[i];
-    lc_pooled[i] = sum.w > 0.0 && !lc_refine_closed(sum, mom) && !lc_refine_buried(sum, mom) ? lc_pool(t, sum, mom) : sum;
+    vec4 directional = vec4(lc_directions[i].xyz, mom.x);
+    lc_pooled[i] = sum.w > 0.0 && !lc_refine_closed(sum, mom) && !lc_refine_buried(sum, mom) ? lc_pool(t, sum, mom, i, directional) : sum;
+    lc_pooled_directions[i] = directional;
 }

@@ -380,14 +380,13 @@ TEST_CASE("refinement, directional: converged texels publish their paths' gradie
     bake.specular = SpecularMode::Directional;
     auto b = test::bake_scene(make_builtin_scene("cornell"), bake);
     REQUIRE(b->baker->direction() != 0);
-    LightmapRefiner r(b->scene, kLightmap, quick_options());
-    r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});   // sets the floor
-    CHECK(r.direction_output() == 0);   // no direction texture asked for yet
     const std::vector<ReferenceTexel> texels = reference_texels(b->scene, kLightmap);
-    const std::size_t n = r.tracer().texel_count();
-    REQUIRE(texels.size() == n);
+    const FloatImage vct = test::read_texture(b->baker->direction(), kLightmap);
+    const glm::vec3 moment(0.05f, -0.02f, 0.03f);
     // Even texels: 1000 paths of the same bright luminance (closed); odd ones: 4 paths (open).
-    const auto upload = [&](glm::vec3 moment_per_path) {
+    // Every path has the same moment, so any pooling of them has the same gradient.
+    const auto upload = [&](LightmapRefiner& r, glm::vec3 moment_per_path) {
+        const std::size_t n = r.tracer().texel_count();
         std::vector<float> sums(4 * n), moments(4 * n), directions(4 * n, 0.0f);
         for (std::size_t i = 0; i < n; ++i) {
             const float paths = i % 2 == 0 ? 1000.0f : 4.0f, y = 0.5f;
@@ -400,35 +399,70 @@ TEST_CASE("refinement, directional: converged texels publish their paths' gradie
         }
         r.tracer_for_tests().upload_sums(sums, moments, directions);
     };
-    const glm::vec3 moment(0.05f, -0.02f, 0.03f);
-    upload(moment);
-    CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) > 0);
-    REQUIRE(r.direction_output() != 0);
-    const FloatImage vct = test::read_texture(b->baker->direction(), kLightmap);
-    const FloatImage out = test::read_texture(r.direction_output(), kLightmap);
-    // The synthetic paths have no scatter, so nothing is measured: the prior weight holds.
-    REQUIRE(r.vct_direction_paths() == quick_options().vct_direction_paths);
-    const float open_weight = 4.0f / (4.0f + float(r.vct_direction_paths()));
-    std::size_t closed = 0, open = 0, closed_ok = 0, open_ok = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const glm::ivec2 t = r.tracer().texel(i);
-        const float* o = out.at(t.x, t.y);
-        const glm::vec3 published(o[0], o[1], o[2]);
-        const glm::vec3 cones(vct.at(t.x, t.y)[0], vct.at(t.x, t.y)[1], vct.at(t.x, t.y)[2]);
-        // Both kinds of texel have the same gradient per path.
-        const glm::vec3 paths = directional_gradient(0.5f * moment, 0.5f, texels[i].normal);
-        const glm::vec3 expected = i % 2 == 0 ? paths : glm::mix(cones, paths, open_weight);
-        const bool ok = glm::length(published - expected) < 2e-3f * (1.0f + glm::length(expected));
-        (i % 2 == 0 ? closed_ok : open_ok) += ok;
-        ++(i % 2 == 0 ? closed : open);
-    }
-    std::cout << "directional refinement: " << closed_ok << " of " << closed << " closed texels publish their paths' gradient, "
-              << open_ok << " of " << open << " open ones the blend (paths' weight " << open_weight << ")\n";
-    CHECK(closed_ok == closed);
-    CHECK(open_ok == open);
-    // Only the gradient moves: the resolve still counts (and so publishes) those texels.
-    upload(-moment);
-    CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) >= closed / 2);
+    // The published u per texel as the weight of the paths' gradient against the cones' u
+    // (NaN where they coincide), and whether it lies on the segment between them.
+    struct Published {
+        std::size_t closed = 0, open = 0, closed_exact = 0, open_on_segment = 0;
+        std::vector<float> open_weights;
+    };
+    const auto publish = [&](RefineOptions o) {
+        LightmapRefiner r(b->scene, kLightmap, o);
+        REQUIRE(r.tracer().texel_count() == texels.size());
+        upload(r, moment);
+        // The first resolve measures the floor and pools the uploaded sums; no direction texture yet.
+        r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {});
+        CHECK(r.direction_output() == 0);
+        CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) > 0);
+        REQUIRE(r.direction_output() != 0);
+        // The synthetic paths have no scatter, so nothing is measured: the prior weight holds.
+        CHECK(r.vct_direction_paths() == o.vct_direction_paths);
+        const FloatImage out = test::read_texture(r.direction_output(), kLightmap);
+        Published p;
+        for (std::size_t i = 0; i < texels.size(); ++i) {
+            const glm::ivec2 t = r.tracer().texel(i);
+            const glm::vec3 published(out.at(t.x, t.y)[0], out.at(t.x, t.y)[1], out.at(t.x, t.y)[2]);
+            const glm::vec3 cones(vct.at(t.x, t.y)[0], vct.at(t.x, t.y)[1], vct.at(t.x, t.y)[2]);
+            const glm::vec3 paths = directional_gradient(0.5f * moment, 0.5f, texels[i].normal);
+            const float tolerance = 2e-3f * (1.0f + glm::length(paths));
+            if (i % 2 == 0) {
+                p.closed_exact += glm::length(published - paths) < tolerance;
+                ++p.closed;
+                continue;
+            }
+            ++p.open;
+            const glm::vec3 span = paths - cones;
+            if (glm::length(span) < 0.05f) continue;
+            const float w = glm::dot(published - cones, span) / glm::dot(span, span);
+            p.open_on_segment += glm::length(published - (cones + w * span)) < tolerance && w > -1e-3f && w < 1.0f + 1e-3f;
+            p.open_weights.push_back(w);
+        }
+        // Only the gradient moves: the resolve still counts (and so publishes) the closed texels.
+        upload(r, -moment);
+        CHECK(r.resolve(b->baker->tsg(), b->baker->lightmap(), b->baker->buried(), {}, nullptr, b->baker->direction()) >=
+              p.closed / 2);
+        return p;
+    };
+    RefineOptions own = quick_options();
+    own.filter_radius = 0;
+    const Published alone = publish(own);
+    const float prior_weight = 4.0f / (4.0f + float(own.vct_direction_paths));
+    std::size_t at_prior = 0;
+    for (float w : alone.open_weights) at_prior += std::abs(w - prior_weight) < 0.01f;
+    const Published pooled = publish(quick_options());
+    std::size_t heavier = 0;
+    for (float w : pooled.open_weights) heavier += w > prior_weight + 0.05f;
+    std::cout << "directional refinement: " << alone.closed_exact << " of " << alone.closed
+              << " closed texels publish their paths' gradient; open ones, own paths: " << at_prior << " of "
+              << alone.open_weights.size() << " at the prior's weight " << prior_weight << "; pooled: " << heavier
+              << " of " << pooled.open_weights.size() << " weigh the paths more\n";
+    CHECK(alone.closed_exact == alone.closed);
+    CHECK(pooled.closed_exact == pooled.closed);
+    REQUIRE(alone.open_weights.size() > alone.open / 2);
+    CHECK(alone.open_on_segment == alone.open_weights.size());
+    CHECK(at_prior == alone.open_weights.size());
+    // Pooled, an open texel's neighbours (closed ones with 1000 paths among them) add their paths.
+    CHECK(pooled.open_on_segment == pooled.open_weights.size());
+    CHECK(heavier > pooled.open_weights.size() * 9 / 10);
 }
 
 TEST_CASE("refinement in the server, directional: the streamed gradient becomes the paths' once converged", "[refine][server][directional]") {
