@@ -33,6 +33,7 @@ add_library(lc_engine STATIC
   shadow_maps.cpp
   light_set.cpp
   direct_renderer.cpp
+  texture_readback.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/osmesa_dispatch.cpp
 )
 target_include_directories(lc_engine PUBLIC ${CMAKE_SOURCE_DIR})

@@ -2,6 +2,7 @@
 
 #include "engine/gl_state.h"
 #include "engine/log.h"
+#include "engine/texture_readback.h"
 
 namespace lc {
 
@@ -78,13 +79,7 @@ FloatImage DirectRenderer::render(const Camera& camera, int width, int height) {
     glClearNamedFramebufferfv(fbo.id(), GL_DEPTH, 0, &one);
     draw(camera, static_cast<float>(width) / height);
 
-    FloatImage out;
-    out.width = width;
-    out.height = height;
-    out.rgba.resize(static_cast<std::size_t>(width) * height * 4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(color.id(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(out.rgba.size() * sizeof(float)),
-                      out.rgba.data());
+    FloatImage out = read_texture_rgba(color.id(), width, height);
     // GL rows run bottom-up; images top-down.
     const std::size_t row = static_cast<std::size_t>(width) * 4;
     for (int y = 0; y < height / 2; ++y)

@@ -1,5 +1,7 @@
 #include "gi/lightmap_baker.h"
 
+#include "engine/texture_readback.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -204,13 +206,7 @@ void LightmapBaker::trace_specular(GLuint target, const glm::vec3& eye, StageTim
 }
 
 FloatImage LightmapBaker::read_texture(GLuint texture) const {
-    FloatImage img;
-    img.width = img.height = options_.lightmap;
-    img.rgba.resize(static_cast<std::size_t>(img.width) * img.height * 4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(texture, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(img.rgba.size() * sizeof(float)),
-                      img.rgba.data());
-    return img;
+    return read_texture_rgba(texture, options_.lightmap, options_.lightmap);
 }
 
 }  // namespace lc

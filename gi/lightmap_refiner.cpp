@@ -2,6 +2,7 @@
 
 #include "engine/gl_context.h"
 #include "engine/log.h"
+#include "engine/texture_readback.h"
 
 #include <algorithm>
 #include <cmath>
@@ -41,6 +42,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
       changed_(Buffer::create()),
       pooled_(Buffer::create()),
       pooled_directions_(Buffer::create()),
+      direction_changed_(Buffer::create()),
       output_(Texture::create(GL_TEXTURE_2D)),
       visible_(Texture::create(GL_TEXTURE_2D)),
       replace_(Texture::create(GL_TEXTURE_2D)),
@@ -55,6 +57,7 @@ LightmapRefiner::LightmapRefiner(const Scene& scene, int resolution, const Refin
     glNamedBufferStorage(work_.id(), 3 * texels * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(counts_.id(), 4 * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(changed_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(direction_changed_.id(), sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedBufferStorage(pooled_.id(), texels * 4 * sizeof(float), nullptr, 0);
     glNamedBufferStorage(pooled_directions_.id(), texels * 4 * sizeof(float), nullptr, 0);
     glTextureStorage2D(output_.id(), 1, GL_RGBA16F, resolution, resolution);
@@ -254,11 +257,7 @@ RefineStats LightmapRefiner::refine_on_cpu(GLuint visible, bool visible_fresh) {
 }
 
 void LightmapRefiner::measure_vct_error(GLuint vct, GLuint vct_direction) {
-    FloatImage img;
-    img.width = img.height = resolution_;
-    img.rgba.resize(std::size_t(resolution_) * resolution_ * 4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(vct, 0, GL_RGBA, GL_FLOAT, GLsizei(img.rgba.size() * sizeof(float)), img.rgba.data());
+    const FloatImage img = read_texture_rgba(vct, resolution_, resolution_);
     const std::vector<TexelEstimate> est = tracer_.read_estimates();
     double sum_vct = 0.0, error2 = 0.0, variance = 0.0, mean_y = 0.0;
     std::size_t measured = 0;
@@ -298,11 +297,7 @@ void LightmapRefiner::measure_vct_error(GLuint vct, GLuint vct_direction) {
 }
 
 void LightmapRefiner::measure_vct_direction_error(const std::vector<TexelEstimate>& est, GLuint vct_direction) {
-    FloatImage dir;
-    dir.width = dir.height = resolution_;
-    dir.rgba.resize(std::size_t(resolution_) * resolution_ * 4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(vct_direction, 0, GL_RGBA, GL_FLOAT, GLsizei(dir.rgba.size() * sizeof(float)), dir.rgba.data());
+    const FloatImage dir = read_texture_rgba(vct_direction, resolution_, resolution_);
     // As for RGB: the cone tracer's squared error with the paths' noise taken out, over the
     // fit's per-path variance (both relative to the texel's luminance, as u is).
     double error2 = 0.0, variance = 0.0;
@@ -334,7 +329,7 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
                          std::chrono::milliseconds(static_cast<long long>(options_.estimate_interval_s * 1000.0));
     }
     if (sums_changed_) pool(tsg, timer);
-    GLuint changed = 0, rgb_changed = 0;
+    GLuint changed = 0, direction_changed = 0;
     {
     StageScope stage(timer, "refine_resolve");
     const GLuint zero = 0;
@@ -360,13 +355,14 @@ std::size_t LightmapRefiner::resolve(const TexelGBuffer& tsg, GLuint vct, GLuint
     const GLuint groups = GLuint((resolution_ + 7) / 8);
     glDispatchCompute(groups, groups, 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    glGetNamedBufferSubData(changed_.id(), 0, sizeof(rgb_changed), &rgb_changed);
     if (vct_direction) resolve_direction(tsg, vct_direction, change);
+    // Both counts after both passes: one wait for the GPU.
     glGetNamedBufferSubData(changed_.id(), 0, sizeof(changed), &changed);
+    if (vct_direction) glGetNamedBufferSubData(direction_changed_.id(), 0, sizeof(direction_changed), &direction_changed);
     }
-    if (rgb_changed) dilation_.run(tsg, replace_.id(), output_.id(), options_.dilate, timer);
-    if (changed > rgb_changed) dilation_.run(tsg, replace_.id(), direction_output_.id(), options_.dilate, timer);
-    return changed;
+    if (changed) dilation_.run(tsg, replace_.id(), output_.id(), options_.dilate, timer);
+    if (direction_changed) dilation_.run(tsg, replace_.id(), direction_output_.id(), options_.dilate, timer);
+    return changed + direction_changed;
 }
 
 void LightmapRefiner::resolve_direction(const TexelGBuffer& tsg, GLuint vct_direction, const ChangeThreshold& change) {
@@ -378,6 +374,8 @@ void LightmapRefiner::resolve_direction(const TexelGBuffer& tsg, GLuint vct_dire
         glCopyImageSubData(vct_direction, GL_TEXTURE_2D, 0, 0, 0, 0, direction_output_.id(), GL_TEXTURE_2D, 0, 0, 0, 0,
                            resolution_, resolution_, 1);   // padding included: the first run then changes only texels
     }
+    const GLuint zero = 0;
+    glNamedBufferSubData(direction_changed_.id(), 0, sizeof(zero), &zero);
     direction_program_.use();
     direction_program_.set("u_resolution", resolution_);
     direction_program_.set("u_change_codes", change.codes);
@@ -391,7 +389,7 @@ void LightmapRefiner::resolve_direction(const TexelGBuffer& tsg, GLuint vct_dire
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, tracer_.texel_data());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, tracer_.sums());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tracer_.moments());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, changed_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, direction_changed_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, tracer_.directions());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, pooled_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, pooled_directions_.id());

@@ -150,6 +150,7 @@ private:
     Program list_program_, pool_program_, resolve_program_, direction_program_;
     Buffer work_, counts_, changed_, pooled_;   // pooled_: vec4 per texel, RGB sum + weighted paths
     Buffer pooled_directions_;                  // vec4 per texel: directional moment + luminance sum, pooled alike
+    Buffer direction_changed_;                  // texels refine_direction.comp wrote
     Texture output_, visible_, replace_;   // replace_: R8, the texels dilation fills
     Texture direction_output_;             // made by the first directional resolve
     Dilation dilation_;

@@ -119,15 +119,16 @@ std::vector<ReferenceTexel> reference_texels(const Scene& scene, int resolution)
 float reference_ray_epsilon(const Scene& scene);
 glm::vec3 reference_path_origin(const Scene& scene, const ReferenceTexel& texel, float epsilon);
 
+// Cov(w)^-1 m for cosine-distributed w around `normal`: 4 (I - n n^T) m + 18
+// n n^T m, the linear fit's gradient from a mean moment m (directional
+// specular; gi/gpu_path_tracer.h directional_gradient;
+// shaders/gi/directional_fit.glsl is its GLSL twin).
+glm::vec3 gradient_fit(glm::vec3 moment, glm::vec3 normal);
+
 // Paths for single texels on demand, with the reference's estimator: the
 // progressive refinement's engine on machines whose GL is a software
 // rasterizer (there Embree is far faster than compute shaders). Texel i is
 // reference_texels(scene, resolution)[i], the GPU path tracer's order too.
-// Cov(w)^-1 m for cosine-distributed w around `normal`: 4 (I - n n^T) m + 18
-// n n^T m, the linear fit's gradient from a mean moment m (directional
-// specular; gi/gpu_path_tracer.h directional_gradient).
-glm::vec3 gradient_fit(glm::vec3 moment, glm::vec3 normal);
-
 class TexelPathSampler {
 public:
     struct Sums {

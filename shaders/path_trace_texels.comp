@@ -11,6 +11,7 @@
 #include "common/color.glsl"
 #include "common/punctual_light.glsl"
 #include "gi/bvh_trace.glsl"
+#include "gi/directional_fit.glsl"
 
 #ifndef LC_MAX_LIGHTS
 #define LC_MAX_LIGHTS 16
@@ -223,8 +224,7 @@ void main() {
         float y_origin = lc_luminance(at_origin);
         vec3 anchor = (2.0 / 3.0) * n;
         vec3 m = (y - y_origin) * (first - anchor) + y_origin * (origin_dir - anchor);
-        float along = dot(m, n);
-        vec3 fitted = 4.0 * (m - along * n) + 18.0 * along * n;   // Cov^-1 m (gi/reference_tracer.h gradient_fit)
+        vec3 fitted = lc_gradient_fit(m, n);
         directional += vec4(m, dot(fitted, fitted));
     }
     if (g_truncated) atomicAdd(lc_truncated_paths, 1u);

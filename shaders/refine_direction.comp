@@ -9,9 +9,9 @@
 // its paths' gradient alone. An open texel's paths are its neighbours' pooled
 // with its own, as for RGB (refine_pool.comp). Runs after refine_resolve.comp, whose texels to replace it shares
 // with dilation. Changed texels (by u_change_codes of the stream's direction
-// codes) are counted into the same counter.
-#include "common/brdf.glsl"
+// codes) are counted.
 #include "common/indirect.glsl"   // LC_DIRECTION_RANGE
+#include "gi/directional_fit.glsl"
 #include "gi/refine_state.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -35,13 +35,10 @@ uniform int u_blend;            // 0: the paths' gradient alone (diagnostics)
 uniform int u_pooled;           // 0: pooling is off (bindings 20 and 22 are not written)
 uniform float u_change_codes;
 
-// gi/gpu_path_tracer.h directional_gradient: Cov(w)^-1 E[Y (w - 2n/3)] over
-// E[Y], Cov^-1 = 4 (I - n n^T) + 18 n n^T for cosine-distributed w.
+// gi/gpu_path_tracer.h directional_gradient: the fit's gradient over E[Y].
 vec3 lc_path_gradient(vec3 y_dir, float sum_y, vec3 n) {
     if (!(sum_y > 0.0)) return vec3(0.0);
-    float along = dot(y_dir, n);
-    vec3 gradient = 4.0 * (y_dir - along * n) + 18.0 * along * n;
-    return clamp(gradient / sum_y, vec3(-LC_DIRECTION_RANGE), vec3(LC_DIRECTION_RANGE));
+    return clamp(lc_gradient_fit(y_dir, n) / sum_y, vec3(-LC_DIRECTION_RANGE), vec3(LC_DIRECTION_RANGE));
 }
 
 void main() {

@@ -74,7 +74,6 @@ glm::dvec3 mean_irradiance(const BakedScene& b, Predicate where, std::size_t* co
     return n ? sum / double(n) : sum;
 }
 
-// A closed room seen from inside: the six faces of [lo, hi], facing inwards.
 // The light change of the server tests on builtin:cornell: its lamp moves to
 // (0.4, 1.9, 0.3) (uploaded to `b`'s lights), watched by a camera at the
 // front. Returns the new lights, for a fresh bake to compare with.
@@ -89,6 +88,7 @@ inline LampMove move_cornell_lamp(BakedScene& b) {
     return m;
 }
 
+// A closed room seen from inside: the six faces of [lo, hi], facing inwards.
 inline Mesh inward_box(const std::string& name, glm::vec3 lo, glm::vec3 hi, int material) {
     Mesh m = MeshBuilder(name, material).box(lo, hi, 0.0f, true).build();
     for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);

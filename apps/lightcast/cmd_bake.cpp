@@ -189,7 +189,7 @@ int run_bake(int argc, char** argv) {
     ProgressReporter progress("bake");
     const BakeStats stats = baker.bake([&](const std::string& stage, float done) { progress(stage, done); });
     FloatImage lightmap = baker.read_lightmap();
-    FloatImage direction = baker.directional() ? baker.read_texture(baker.direction()) : FloatImage{};
+    FloatImage direction;   // directional: the refined gradient when refined, else the cone tracer's
     nlohmann::json refine_report;
     if (refine_seconds > 0.0) {
         // Nothing else runs here: the CPU engine may take every core.
@@ -212,7 +212,7 @@ int run_bake(int argc, char** argv) {
         if (refiner.engine() == RefineEngine::Cpu) rs = refiner.refine(lights, 1.0);   // its last sums
         refiner.resolve(baker.tsg(), baker.lightmap(), baker.buried(), {}, nullptr, vct_direction);
         lightmap = baker.read_texture(refiner.output());
-        if (vct_direction) direction = baker.read_texture(refiner.direction_output());
+        if (vct_direction) direction = baker.read_texture(refiner.direction_output());   // before the refiner goes
         const double texels = double(std::max<std::size_t>(refiner.tracer().texel_count(), 1));
         refine_report = {{"seconds", seconds()},
                          {"paths", refiner.paths_since_reset()},
@@ -237,7 +237,7 @@ int run_bake(int argc, char** argv) {
         std::filesystem::path direction_out = out;
         direction_out.replace_extension(".direction.exr");
         if (auto d = args.get("--direction-out")) direction_out = *d;
-        write_image(direction_out, direction);
+        write_image(direction_out, direction.rgba.empty() ? baker.read_texture(baker.direction()) : direction);
         std::printf("wrote %s (directional specular: the gradient u)\n", direction_out.c_str());
     }
     if (auto preview = args.get("--preview")) write_image(*preview, preview_of(lightmap), exposure);

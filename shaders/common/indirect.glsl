@@ -16,6 +16,7 @@
 // [-range, range] to [0, 1] (docs/codec.md, layout directional_l1).
 #define LC_DIRECTION_RANGE 4.0
 
+#include "common/brdf.glsl"    // lc_diffuse_color, lc_fresnel_schlick, lc_specular_f0
 #include "common/color.glsl"   // lc_luminance
 
 vec3 lc_indirect(vec3 base_color, float metallic, vec3 n, vec3 v, vec4 lightmap) {
