@@ -25,8 +25,15 @@ struct DirectRendererOptions {
 };
 
 // What a render writes (the --aov flag).
-// IndirectSpecular and IndirectDiffuse split Indirect (bench views).
-enum class RenderOutput { Combined, Direct, Indirect, Albedo, IndirectSpecular, IndirectDiffuse };
+// IndirectSpecular and IndirectDiffuse split Indirect (bench views). The
+// last three are the surface a pixel sees, for CPU ground truth per pixel:
+// SurfacePoint (xyz = world position, w = roughness), SurfaceNormal (the
+// shaded side's unit normal; 0 where no surface) and SpecularFresnel (the
+// factor the specular luminance is scaled by: IndirectSpecular = it x L).
+enum class RenderOutput {
+    Combined, Direct, Indirect, Albedo, IndirectSpecular, IndirectDiffuse,
+    SurfacePoint, SurfaceNormal, SpecularFresnel
+};
 
 // Indirect light for the forward pass. The renderer calls bind() before
 // drawing; the GI passes implement it (gi/), so engine/ needs no GI code.

@@ -200,15 +200,26 @@ std::uint64_t mix64(std::uint64_t x) {   // splitmix64's finaliser
 // Cosine-weighted direction around unit n for a point (u1, u2) of the unit
 // square (Duff et al. 2017 frame, as shaders/gi/cone_trace.glsl's
 // lc_tangent_frame).
-glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
-    const float r = std::sqrt(u1), phi = glm::two_pi<float>() * u2;
-    const float x = r * std::cos(phi), y = r * std::sin(phi), z = std::sqrt(std::max(0.0f, 1.0f - u1));
+glm::vec3 around(glm::vec3 n, float x, float y, float z) {
     const float s = n.z >= 0.0f ? 1.0f : -1.0f;
     const float a = -1.0f / (s + n.z);
     const float b = n.x * n.y * a;
     const glm::vec3 t(1.0f + s * n.x * n.x * a, s * b, -s * n.x);
     const glm::vec3 bt(b, s + n.y * n.y * a, -n.y);
     return glm::normalize(x * t + y * bt + z * n);
+}
+
+glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
+    const float r = std::sqrt(u1), phi = glm::two_pi<float>() * u2;
+    return around(n, r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1.0f - u1)));
+}
+
+// A direction uniform over the solid angle of the cap around unit `axis`
+// whose half-angle has cosine `cos_max`.
+glm::vec3 cap_direction(glm::vec3 axis, float cos_max, float u1, float u2) {
+    const float z = 1.0f - u1 * (1.0f - cos_max), r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    const float phi = glm::two_pi<float>() * u2;
+    return around(axis, r * std::cos(phi), r * std::sin(phi), z);
 }
 
 glm::vec3 cosine_direction(glm::vec3 n, Rng& rng) {
@@ -431,12 +442,17 @@ public:
     // Radiance arriving at `origin` (a surface point with unit normal
     // `normal`, already moved off it), cosine-weighted over its hemisphere,
     // along first direction `dir`, from surfaces only (the punctual lights
-    // reach it only through what they light).
-    PathResult trace(glm::vec3 origin, glm::vec3 normal, glm::vec3 dir, Rng& rng) {
+    // reach it only through what they light). `Along::Direction`: the
+    // radiance arriving along `dir` alone (no next-event estimate at the
+    // origin, so emission found by `dir` counts in full).
+    enum class Along { Hemisphere, Direction };
+    PathResult trace(glm::vec3 origin, glm::vec3 normal, glm::vec3 dir, Rng& rng, Along along = Along::Hemisphere) {
         PathResult r;
         glm::vec3 throughput(1.0f);
-        r.origin_emission = emitter_sample(origin, normal, rng, r.rays, &r.origin_emission_dir);
-        r.radiance += r.origin_emission;
+        if (along == Along::Hemisphere) {
+            r.origin_emission = emitter_sample(origin, normal, rng, r.rays, &r.origin_emission_dir);
+            r.radiance += r.origin_emission;
+        }
         for (int bounce = 1; bounce <= options_.max_bounces; ++bounce) {
             RTCRayHit rh;
             set_ray(rh.ray, origin, dir, kInf);
@@ -455,7 +471,9 @@ public:
             if (!front) ng = -ng;   // a wall's back side reflects like its front
             if (front || m.material->double_sided)
                 r.radiance += throughput * m.material->emission() *
-                              hit_weight(rh.hit.geomID, tri, normal, dir, ng, rh.ray.tfar);
+                              (bounce == 1 && along == Along::Direction
+                                   ? 1.0f
+                                   : hit_weight(rh.hit.geomID, tri, normal, dir, ng, rh.ray.tfar));
 
             const std::uint32_t* ix = &m.mesh->indices[3 * std::size_t(tri)];
             const glm::vec3 p = (1.0f - u - v) * m.mesh->positions[ix[0]] + u * m.mesh->positions[ix[1]] +
@@ -1068,6 +1086,59 @@ void TexelPathSampler::add_paths(std::size_t i, int paths, Sums& s) const {
         s.sum_y2 += y * y;
         s.back += r.first_hit_back ? 1.0f : 0.0f;
     }
+}
+
+std::vector<CapEstimate> trace_specular_caps(const Scene& scene, const std::vector<SpecularCap>& caps,
+                                             const ReferenceOptions& options) {
+    check_options(options);
+    const RayScene rays(scene);
+    const EmitterSet emitters(scene, rays);
+    std::vector<PunctualLight> lights;
+    for (const Light& l : scene.lights) lights.push_back(prepare_light(l));
+    const float eps = ray_epsilon_impl(scene);
+    const int batch = batch_size(options.spp), per_axis = static_cast<int>(std::lround(std::sqrt(batch)));
+    const int batches = std::max(2, (options.spp + batch - 1) / batch);   // two at least: the SE needs a spread
+    std::vector<CapEstimate> out(caps.size());
+    parallel_for(caps.size(), 64, thread_count(options.threads), "specular", options.progress,
+                 [&] { return PathTracer(rays, emitters, lights, options, eps); },
+                 [&](PathTracer& tracer, std::size_t i) {
+                     const SpecularCap& c = caps[i];
+                     if (!(glm::dot(c.normal, c.normal) > 0.5f) || !(glm::dot(c.axis, c.axis) > 0.5f)) return;
+                     const glm::vec3 origin = c.position + c.normal * eps;
+                     const float cos_max = 1.0f / std::sqrt(1.0f + c.tan_half * c.tan_half);
+                     Rng rng(mix64(options.seed), mix64(std::uint64_t(i)));
+                     double sum = 0.0, mean = 0.0, m2 = 0.0;
+                     std::size_t count = 0;
+                     int counted_batches = 0;
+                     for (int b = 0; b < batches; ++b) {
+                         double batch_sum = 0.0;
+                         int batch_count = 0;
+                         for (int p = 0; p < per_axis * per_axis; ++p) {
+                             const float u1 = (p / per_axis + rng.uniform()) / per_axis;
+                             const float u2 = (p % per_axis + rng.uniform()) / per_axis;
+                             const glm::vec3 dir = cap_direction(c.axis, cos_max, u1, u2);
+                             if (glm::dot(dir, c.normal) <= 0.0f) continue;   // below the surface: no light
+                             const float y = luminance(tracer.trace(origin, c.normal, dir, rng,
+                                                                    PathTracer::Along::Direction).radiance);
+                             if (!std::isfinite(y)) continue;
+                             batch_sum += y;
+                             ++batch_count;
+                         }
+                         if (!batch_count) continue;
+                         sum += batch_sum;
+                         count += batch_count;
+                         const double y = batch_sum / batch_count, delta = y - mean;
+                         mean += delta / ++counted_batches;
+                         m2 += delta * (y - mean);
+                     }
+                     if (!count) return;
+                     out[i].luminance = float(sum / double(count));
+                     out[i].std_error = counted_batches > 1
+                                            ? float(std::sqrt(m2 / (counted_batches - 1) / counted_batches))
+                                            : out[i].luminance;
+                     out[i].paths = int(count);
+                 });
+    return out;
 }
 
 struct InsideTest::Rays {

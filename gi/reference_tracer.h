@@ -159,6 +159,32 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+// The ground truth of the specular cone (shaders/gi/cone_trace.glsl
+// lc_trace_specular; common/indirect.glsl lc_specular_directional evaluates
+// the same cap from a directional lightmap): the mean luminance of the light
+// arriving at a surface point from the directions of a cap around `axis`,
+// uniform over its solid angle, counting what the lightmap's RGB counts
+// (surfaces' emission and reflection; the punctual lights only through what
+// they light). Directions below the surface are left out of the mean.
+struct SpecularCap {
+    glm::vec3 position{0.0f};              // on the surface
+    glm::vec3 normal{0.0f};                // unit, the lit side; 0 = no surface (estimate 0)
+    glm::vec3 axis{0.0f, 0.0f, 1.0f};      // unit: the reflected view direction
+    float tan_half = 0.05f;                // tangent of the cap's half-angle
+};
+struct CapEstimate {
+    float luminance = 0.0f;
+    float std_error = 0.0f;   // of `luminance`, from the spread of stratified batch means
+    int paths = 0;            // counted (directions above the surface)
+};
+
+// `options.spp` paths per cap (stratified in batches, at least two), with
+// the reference's estimator from the first hit on; max_bounces,
+// roulette_from, seed, threads and progress as for the lightmap. The same
+// result for a seed whatever the thread count.
+std::vector<CapEstimate> trace_specular_caps(const Scene& scene, const std::vector<SpecularCap>& caps,
+                                             const ReferenceOptions& options);
+
 // Traces the reference lightmap. The scene must be atlased (Mesh::uv1);
 // throws std::runtime_error on bad options, a scene without uv1, or an
 // Embree error.

@@ -52,7 +52,10 @@ uniform float u_roughness;
 uniform vec3 u_emission;
 uniform int u_alpha_mask;
 uniform float u_alpha_cutoff;
-uniform int u_output;   // 0 combined, 1 direct, 2 indirect, 3 albedo, 4 its specular part, 5 its diffuse part
+// 0 combined, 1 direct, 2 indirect, 3 albedo, 4 its specular part, 5 its
+// diffuse part; the surface for per-pixel ground truth (bench views): 6 world
+// position and roughness, 7 normal, 8 the specular part's Fresnel factor
+uniform int u_output;
 layout(binding = 0) uniform sampler2D u_base_color_tex;
 
 layout(location = 0) out vec4 o_color;
@@ -94,5 +97,7 @@ void main() {
     else if (u_output == 3) color = base.rgb;
     else if (u_output == 4) color = indirect - lc_diffuse_color(base.rgb, u_metallic) * gi.rgb;
     else if (u_output == 5) color = lc_diffuse_color(base.rgb, u_metallic) * gi.rgb;
-    o_color = vec4(color, 1.0);
+    else if (u_output == 7) color = n;
+    else if (u_output == 8) color = lc_indirect_fresnel(base.rgb, u_metallic, n, v);
+    o_color = u_output == 6 ? vec4(v_world, u_roughness) : vec4(color, 1.0);
 }

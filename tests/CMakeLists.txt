@@ -250,7 +250,16 @@ cli_test(compare.directional-two-pages ok
 # Experiment benchmarks (apps/lightcast/cmd_bench_{sweep,views,all}.cpp): help, a bad list, and the
 # whole suite at tiny sizes on builtin:cornell (a few seconds here).
 cli_test(bench.sweep.help ok "--voxels LIST.*--crf LIST.*--reference" ${LC} bench sweep --help)
-cli_test(bench.views.help ok "--views N" ${LC} bench views --help)
+cli_test(bench.views.help ok "--views N.*--specular-paths N.*--lightmap-in" ${LC} bench views --help)
+# The specular part's path-traced truth (trace_specular_caps), tiny: one view, 16 paths a pixel.
+cli_test(bench.views.specular-truth ok
+         "against the path-traced specular \\(16 paths/pixel.*rel\\. RMSE lightmap [0-9.]+, per-pixel cones [0-9.]+"
+         ${LC} bench views --scene builtin:cornell-glossy --specular directional --lightmap 64 --voxels 32 --views 1
+         --size 64x36 --specular-paths 16 --out ${CLI_OUT}/views-truth)
+cli_test(bench.views.error.lightmap-in-view fail "--lightmap-in needs --specular directional"
+         ${LC} bench views --lightmap-in x.exr --direction-in y.exr --out ${CLI_OUT}/x)
+cli_test(bench.views.error.direction-alone fail "--direction-in needs --lightmap-in"
+         ${LC} bench views --specular directional --direction-in y.exr --out ${CLI_OUT}/x)
 cli_test(error.bad-sweep-list fail "--cones x: expected an integer" ${LC} bench sweep --cones 4,x --out ${CLI_OUT}/x)
 cli_test(bench.all-quick ok "views\\.json.*pareto front.*camera only.*server time per frame.*4 of 4 benchmarks succeeded"
          ${LC} bench all --quick --out ${CLI_OUT}/bench-all)

@@ -117,6 +117,23 @@ inline Scene furnace_box(float rho, glm::vec3 le) {
     return atlased(scene, 32);
 }
 
+// A black box [-1,1] x [0,2] x [-1,1] whose +x wall alone emits (a quad just
+// inside it, x = 0.99): from inside, the incident luminance is Le along the
+// rays that leave through that wall and 0 along the others, so what paths
+// estimate follows from a quadrature over directions (directional
+// specular's gradient, the specular cap's truth). Atlased at 32^2.
+inline Scene one_wall_lit_box(glm::vec3 le) {
+    Scene scene;
+    Material black;
+    black.base_color = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    Material lamp = black;
+    lamp.emissive = le;
+    scene.materials = {black, lamp};
+    scene.meshes.push_back(inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
+    scene.meshes.push_back(MeshBuilder("lamp", 1).quad({0.99f, 0, -1}, {0.99f, 0, 1}, {0.99f, 2, 1}, {0.99f, 2, -1}).build());
+    return atlased(scene, 32);
+}
+
 // The path-traced reference of `scene` on the atlas bake_scene() gives it at
 // options.lightmap (same texels as the bake).
 inline ReferenceResult reference_for(Scene scene, const ReferenceOptions& options) {

@@ -156,23 +156,6 @@ void check_shared_scene_agreement(const std::string& file, const std::string& li
 
 namespace {
 
-// A black box whose +x wall alone emits (a quad just inside it): from a floor
-// texel, the incident luminance is Le along the rays that leave through that
-// wall and 0 along the others, so the cosine-weighted linear fit that
-// directional specular's gradient is (directional_gradient) follows from a
-// quadrature over the hemisphere.
-Scene one_wall_lit_box(glm::vec3 le) {
-    Scene scene;
-    Material black;
-    black.base_color = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
-    Material lamp = black;
-    lamp.emissive = le;
-    scene.materials = {black, lamp};
-    scene.meshes.push_back(test::inward_box("room", {-1, 0, -1}, {1, 2, 1}, 0));
-    scene.meshes.push_back(MeshBuilder("lamp", 1).quad({0.99f, 0, -1}, {0.99f, 0, 1}, {0.99f, 2, 1}, {0.99f, 2, -1}).build());
-    return atlased(scene, 32);
-}
-
 // The gradient u of the fit at floor point p (normal +y): E[Y (w - 2n/3)] and
 // E[Y] over cosine-distributed w by a k x k midpoint rule.
 glm::dvec3 one_wall_gradient(glm::vec3 p, int k = 512) {
@@ -247,7 +230,7 @@ void check_gradients(const GradientAgreement& a, const char* who) {
 
 TEST_CASE("path tracers: directional specular's gradient from paths matches the quadrature", "[pathtracer][directional]") {
     test::gl_context();
-    const Scene scene = one_wall_lit_box({1.0f, 1.0f, 1.0f});
+    const Scene scene = test::one_wall_lit_box({1.0f, 1.0f, 1.0f});
     const std::vector<ReferenceTexel> texels = reference_texels(scene, 32);
     SECTION("embree (the refinement's cpu engine)") {
         TexelPathSampler sampler(scene, 32);

@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <iostream>
+#include <vector>
 
 using namespace lc;
 
@@ -90,6 +91,86 @@ TEST_CASE("reference: furnace box, uniform emission and albedo, gives Le / (1 - 
     for (int c = 0; c < 3; ++c) CHECK(mean[c] == Approx(expected[c]).epsilon(0.02));
     // and each texel's own error bar is honest (95 % inside 3 SE at least).
     CHECK(within3 / n > 0.95);
+}
+
+TEST_CASE("reference: the specular cap's truth, against closed forms (trace_specular_caps)", "[reference-gt][directional]") {
+    ReferenceOptions o = reference_options(32, 256);
+    // Furnace: every direction brings Le / (1 - rho), whatever the cap.
+    {
+        const float rho = 0.5f;
+        const glm::vec3 le(0.2f, 0.3f, 0.4f);
+        const Scene scene = test::furnace_box(rho, le);
+        const double expected = (0.2126 * le.r + 0.7152 * le.g + 0.0722 * le.b) / (1.0 - rho);
+        std::vector<SpecularCap> caps;
+        for (int i = 0; i < 64; ++i) {   // floor points, tilted axes, narrow to wide caps
+            const float a = 0.1f * i;
+            caps.push_back({{0.8f * std::sin(a), 0.0f, 0.8f * std::cos(1.3f * a)}, {0, 1, 0},
+                            glm::normalize(glm::vec3(std::cos(a), 1.5f, std::sin(a))), 0.05f + 0.015f * i});
+        }
+        o.max_bounces = 200;
+        const std::vector<CapEstimate> est = trace_specular_caps(scene, caps, o);
+        double sum = 0.0, se2 = 0.0;
+        int within3 = 0;
+        for (const CapEstimate& e : est) {
+            sum += e.luminance;
+            se2 += double(e.std_error) * e.std_error;
+            within3 += std::abs(e.luminance - expected) <= 3.0 * e.std_error;
+            CHECK(e.paths == 256);
+        }
+        const double mean = sum / est.size(), se_mean = std::sqrt(se2) / est.size();
+        std::cout << "specular caps, furnace: expected " << expected << ", mean " << mean << " (SE " << se_mean
+                  << "), within 3 SE " << within3 << " of " << est.size() << "\n";
+        CHECK(std::abs(mean - expected) < 4.0 * se_mean);
+        CHECK(within3 >= 58);   // 90 %: each cap's error bar is honest
+        o.max_bounces = 16;
+    }
+    const glm::vec3 le(1.0f, 2.0f, 0.5f);
+    const double le_y = 0.2126 * le.r + 0.7152 * le.g + 0.0722 * le.b;
+    const Scene scene = test::one_wall_lit_box(le);
+    const glm::vec3 floor(0.0f, 0.0f, 0.0f), up(0, 1, 0);
+    // A narrow cap that meets the lamp only: Le exactly; one that meets a black
+    // wall: 0; one wholly below the surface: no paths, 0.
+    const std::vector<CapEstimate> exact = trace_specular_caps(
+        scene, {{floor, up, glm::normalize(glm::vec3(1.0f, 0.3f, 0.0f)), 0.05f},
+                {floor, up, glm::normalize(glm::vec3(-1.0f, 0.3f, 0.0f)), 0.05f},
+                {floor + glm::vec3(0, 1, 0), up, glm::vec3(0, -1, 0), 0.05f}, {floor, glm::vec3(0.0f), up, 0.05f}},
+        o);
+    CHECK(exact[0].luminance == Approx(le_y).epsilon(1e-4));
+    CHECK(exact[0].std_error == Approx(0.0).margin(1e-5));
+    CHECK(exact[1].luminance == 0.0f);
+    CHECK(exact[2].paths == 0);
+    CHECK(exact[2].luminance == 0.0f);
+    CHECK(exact[3].paths == 0);   // no surface
+    // A 45-degree cap around the floor's normal: the lamp's share of the cap's
+    // solid angle (uniform in cos theta and phi) by a midpoint rule.
+    const int k = 1000;
+    const double cos_max = std::cos(glm::quarter_pi<double>());
+    double hits = 0.0;
+    for (int i = 0; i < k; ++i)
+        for (int j = 0; j < k; ++j) {
+            const double z = 1.0 - (i + 0.5) / k * (1.0 - cos_max), r = std::sqrt(1.0 - z * z);
+            const double phi = glm::two_pi<double>() * (j + 0.5) / k;
+            const double dx = r * std::cos(phi), dz = r * std::sin(phi);
+            // The ray reaches x = 0.99 before the ceiling (y = 2) and the side walls (|z| = 1).
+            hits += dx > 0.0 && 0.99 / dx < 2.0 / z && 0.99 * std::abs(dz) / dx < 1.0;
+        }
+    const double expected = le_y * hits / (double(k) * k);
+    o.spp = 1024;
+    const std::vector<CapEstimate> wide = trace_specular_caps(scene, std::vector<SpecularCap>(8, {floor, up, up, 1.0f}), o);
+    double sum = 0.0, se2 = 0.0;
+    for (const CapEstimate& e : wide) sum += e.luminance, se2 += double(e.std_error) * e.std_error;
+    const double mean = sum / wide.size(), se_mean = std::sqrt(se2) / wide.size();
+    std::cout << "specular caps, one wall lit, 45-degree cap: quadrature " << expected << ", paths " << mean << " (SE "
+              << se_mean << ")\n";
+    CHECK(expected > 0.05 * le_y);
+    CHECK(std::abs(mean - expected) < 4.0 * se_mean + 1e-3);
+    // The same for a seed whatever the thread count.
+    o.spp = 64;
+    o.threads = 1;
+    const std::vector<CapEstimate> one = trace_specular_caps(scene, std::vector<SpecularCap>(100, {floor, up, up, 1.0f}), o);
+    o.threads = 2;
+    const std::vector<CapEstimate> two = trace_specular_caps(scene, std::vector<SpecularCap>(100, {floor, up, up, 1.0f}), o);
+    for (std::size_t i = 0; i < one.size(); ++i) CHECK(one[i].luminance == two[i].luminance);
 }
 
 TEST_CASE("reference: sunlit floor seen from a small patch above it (next-event estimation, units)", "[reference-gt]") {

@@ -19,10 +19,14 @@
 #include "common/brdf.glsl"    // lc_diffuse_color, lc_fresnel_schlick, lc_specular_f0
 #include "common/color.glsl"   // lc_luminance
 
+// What the specular luminance is scaled by.
+vec3 lc_indirect_fresnel(vec3 base_color, float metallic, vec3 n, vec3 v) {
+    return lc_fresnel_schlick(lc_specular_f0(base_color, metallic), max(dot(n, v), 0.0));
+}
+
 vec3 lc_indirect(vec3 base_color, float metallic, vec3 n, vec3 v, vec4 lightmap) {
     vec3 diffuse = lc_diffuse_color(base_color, metallic) * lightmap.rgb;
-    vec3 fresnel = lc_fresnel_schlick(lc_specular_f0(base_color, metallic), max(dot(n, v), 0.0));
-    return diffuse + fresnel * lightmap.a;
+    return diffuse + lc_indirect_fresnel(base_color, metallic, n, v) * lightmap.a;
 }
 
 // The luminance a specular cone along reflect(-v, n) gathers, from the
