@@ -271,10 +271,15 @@ int run_bench_views(int argc, char** argv) {
                          {"rel_rmse", {{"lightmap", t[2]}, {"per_pixel", t[3]}, {"no_gradient", t[4]}}},
                          {"ssim_combined", {{"lightmap", t[5]}, {"per_pixel", t[6]}, {"no_gradient", t[7]}}},
                          {"mean_ratio", {{"lightmap", t[8]}, {"per_pixel", t[9]}}}};
+            char no_gradient_rmse[48] = "", no_gradient_ssim[32] = "";
+            if (ambient_gi) {
+                std::snprintf(no_gradient_rmse, sizeof no_gradient_rmse, ", no gradient %.3f", t[4]);
+                std::snprintf(no_gradient_ssim, sizeof no_gradient_ssim, " / %.4f", t[7]);
+            }
             std::printf("view %zu: against the path-traced specular (%d paths/pixel, rel. SE %.3f, %.0f s): rel. RMSE "
-                        "lightmap %.3f, per-pixel cones %.3f, no gradient %.3f; combined SSIM %.4f / %.4f / %.4f; mean "
-                        "ratio %.3f / %.3f\n",
-                        v, specular_paths, t[1], truth.seconds, t[2], t[3], t[4], t[5], t[6], t[7], t[8], t[9]);
+                        "lightmap %.3f, per-pixel cones %.3f%s; combined SSIM %.4f / %.4f%s; mean ratio %.3f / %.3f\n",
+                        v, specular_paths, t[1], truth.seconds, t[2], t[3], no_gradient_rmse, t[5], t[6],
+                        no_gradient_ssim, t[8], t[9]);
             write_image(out / cat("view", v, "_specular_truth_side_by_side.png"),
                         side_by_side({lm_spec, ps_spec, truth.specular, abs_difference(lm_spec, truth.specular, 4.0f),
                                       abs_difference(ps_spec, truth.specular, 4.0f)}),
