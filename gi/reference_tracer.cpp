@@ -197,9 +197,8 @@ std::uint64_t mix64(std::uint64_t x) {   // splitmix64's finaliser
     return x ^ (x >> 31);
 }
 
-// Cosine-weighted direction around unit n for a point (u1, u2) of the unit
-// square (Duff et al. 2017 frame, as shaders/gi/cone_trace.glsl's
-// lc_tangent_frame).
+// (x, y, z) in the tangent frame of unit n, in world space (Duff et al. 2017
+// frame, as shaders/gi/cone_trace.glsl's lc_tangent_frame).
 glm::vec3 around(glm::vec3 n, float x, float y, float z) {
     const float s = n.z >= 0.0f ? 1.0f : -1.0f;
     const float a = -1.0f / (s + n.z);
@@ -209,6 +208,8 @@ glm::vec3 around(glm::vec3 n, float x, float y, float z) {
     return glm::normalize(x * t + y * bt + z * n);
 }
 
+// Cosine-weighted direction around unit n for a point (u1, u2) of the unit
+// square.
 glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
     const float r = std::sqrt(u1), phi = glm::two_pi<float>() * u2;
     return around(n, r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1.0f - u1)));

@@ -236,15 +236,18 @@ int run_bench_views(int argc, char** argv) {
         const double s_ind = ssim_luminance(lm_ind, px_ind);
         const double s_comb = ssim_luminance(lm_comb, px_comb);
         // The specular part alone: same diffuse, client-evaluated vs per-pixel specular cone.
-        const double s_spec = ssim_luminance(lm_comb, ps_comb);
+        // A lightmap from a file has its own diffuse part: swap the specular part
+        // alone into the bench's own image.
+        const FloatImage lm_spec_comb = lightmap_in ? with_specular(ps_comb, ps_spec, lm_spec) : lm_comb;
+        const double s_spec = ssim_luminance(lm_spec_comb, ps_comb);
         const double spec_rmse = rel_rmse(lm_spec, ps_spec);
         const double spec_ratio = mean_lum(lm_spec) / std::max(mean_lum(ps_spec), 1e-12);
         const double diff_rmse = rel_rmse(lm_diff, px_diff);
         double s_spec_ng = -1.0, spec_rmse_ng = -1.0;
         FloatImage ng_comb, ng_spec;
         if (ambient_gi) {
-            ng_comb = draw(*ambient_gi, RenderOutput::Combined);
             ng_spec = draw(*ambient_gi, RenderOutput::IndirectSpecular);
+            ng_comb = lightmap_in ? with_specular(ps_comb, ps_spec, ng_spec) : draw(*ambient_gi, RenderOutput::Combined);
             s_spec_ng = ssim_luminance(ng_comb, ps_comb);
             spec_rmse_ng = rel_rmse(ng_spec, ps_spec);
             renderer.set_gi(nullptr);
@@ -263,7 +266,7 @@ int run_bench_views(int argc, char** argv) {
                                         std::max(truth_mean, 1e-12);
             t = {truth_mean, truth_rel_se, rel_rmse_against_truth(lm_spec, truth),
                  rel_rmse_against_truth(ps_spec, truth), ambient_gi ? rel_rmse_against_truth(ng_spec, truth) : -1.0,
-                 ssim_luminance(lm_comb, truth_comb), ssim_luminance(ps_comb, truth_comb),
+                 ssim_luminance(lm_spec_comb, truth_comb), ssim_luminance(ps_comb, truth_comb),
                  ambient_gi ? ssim_luminance(ng_comb, truth_comb) : -1.0, mean_lum(lm_spec) / std::max(truth_mean, 1e-12),
                  mean_lum(ps_spec) / std::max(truth_mean, 1e-12)};
             truth_row = {{"paths_per_pixel", specular_paths}, {"seconds", truth.seconds}, {"mean_luminance", t[0]},
