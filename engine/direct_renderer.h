@@ -26,7 +26,8 @@ struct DirectRendererOptions {
 
 // What a render writes (the --aov flag).
 // IndirectSpecular and IndirectDiffuse split Indirect (bench views). The
-// last three are the surface a pixel sees, for CPU ground truth per pixel:
+// last three (not --aov values) are the surface a pixel sees, for ground
+// truth per pixel on the CPU:
 // SurfacePoint (xyz = world position, w = roughness), SurfaceNormal (the
 // shaded side's unit normal; 0 where no surface) and SpecularFresnel (the
 // factor the specular luminance is scaled by: IndirectSpecular = it x L).

@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 
@@ -157,6 +158,49 @@ TEST_CASE("direct light follows the inverse square law and emission adds", "[gl]
     DirectRenderer renderer2(gpu2, {256});
     const glm::vec3 glowing = test::mean_rgb(renderer2.render(camera, 64, 64), 31, 31, 33, 33);
     CHECK(glowing.g == Approx(centre.g + 2.0f).epsilon(0.01));
+}
+
+TEST_CASE("the surface AOVs give each pixel's point, roughness, normal and the specular part's Fresnel factor",
+          "[gl][render]") {
+    test::gl_context();
+    // A metal floor 2 m wide seen from above and aside: the image's corners see nothing.
+    Scene scene;
+    Material metal;
+    metal.base_color = glm::vec4(0.9f, 0.5f, 0.2f, 1.0f);
+    metal.metallic = 1.0f;
+    metal.roughness = 0.35f;
+    scene.materials = {metal};
+    scene.meshes.push_back(MeshBuilder("floor", 0).quad({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1}).build());
+    CameraChoice choice;
+    choice.look_at = std::make_pair(glm::vec3(0.5f, 3.0f, 1.5f), glm::vec3(0, 0, 0));
+    const Camera camera = choose_camera(scene, choice);
+    GpuScene gpu(scene);
+    DirectRenderer renderer(gpu, {256});
+    const int size = 96;
+    renderer.set_output(RenderOutput::SurfacePoint);
+    const FloatImage points = renderer.render(camera, size, size);
+    renderer.set_output(RenderOutput::SurfaceNormal);
+    const FloatImage normals = renderer.render(camera, size, size);
+    renderer.set_output(RenderOutput::SpecularFresnel);
+    const FloatImage fresnel = renderer.render(camera, size, size);
+    for (const glm::vec3 world : {glm::vec3(0.3f, 0.0f, 0.4f), glm::vec3(-0.6f, 0.0f, -0.5f)}) {
+        const glm::ivec2 px = project(camera, size, size, world);
+        const float* p = points.at(px.x, px.y);
+        // Within a pixel's footprint of the projected point (about 0.05 m here).
+        CHECK(glm::distance(glm::vec3(p[0], p[1], p[2]), world) < 0.08f);
+        CHECK(p[1] == Approx(0.0f).margin(1e-5));
+        CHECK(p[3] == Approx(0.35f));
+        const float* n = normals.at(px.x, px.y);
+        CHECK(glm::vec3(n[0], n[1], n[2]) == glm::vec3(0.0f, 1.0f, 0.0f));
+        // Schlick with F0 = the base colour (metal) at the pixel's own angle.
+        const glm::vec3 v = glm::normalize(camera.position - glm::vec3(p[0], p[1], p[2]));
+        const float m = std::pow(1.0f - v.y, 5.0f);
+        const float* f = fresnel.at(px.x, px.y);
+        for (int c = 0; c < 3; ++c) CHECK(f[c] == Approx(metal.base_color[c] + (1.0f - metal.base_color[c]) * m).epsilon(1e-4));
+    }
+    // Where no surface is, the normal is 0 (ground truth skips the pixel).
+    const float* corner = normals.at(0, 0);
+    CHECK(glm::vec3(corner[0], corner[1], corner[2]) == glm::vec3(0.0f));
 }
 
 TEST_CASE("viewers cull a single-sided material's back faces and draw both faces of a double-sided one",
