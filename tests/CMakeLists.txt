@@ -256,6 +256,8 @@ cli_test(bench.views.specular-truth ok
          "against the path-traced specular \\(16 paths/pixel.*rel\\. RMSE lightmap [0-9.]+, per-pixel cones [0-9.]+"
          ${LC} bench views --scene builtin:cornell-glossy --specular directional --lightmap 64 --voxels 32 --views 1
          --size 64x36 --specular-paths 16 --out ${CLI_OUT}/views-truth)
+cli_test(bench.all.specular-truth ok "against the path-traced specular: combined SSIM min 0\\.[0-9]+ \\(lightmap\\)"
+         ${LC} bench all --quick --benches views --specular-paths 8 --out ${CLI_OUT}/bench-all-truth)
 cli_test(bench.views.error.lightmap-in-view fail "--lightmap-in needs --specular directional"
          ${LC} bench views --lightmap-in x.exr --direction-in y.exr --out ${CLI_OUT}/x)
 cli_test(bench.views.error.direction-alone fail "--direction-in needs --lightmap-in"

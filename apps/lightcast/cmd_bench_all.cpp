@@ -75,9 +75,13 @@ std::string interior_light(const std::string& spec) {
 // What to keep of each benchmark's results in summary.json.
 nlohmann::json key_numbers(const std::string& bench, const nlohmann::json& r) {
     if (r.is_null()) return nullptr;
-    if (bench == "views")
-        return {{"ssim_indirect_min", r["ssim_indirect_min"]}, {"ssim_indirect_mean", r["ssim_indirect_mean"]},
-                {"meets_paper_0_93", r["meets_target"]}, {"views", r["views"].size()}};
+    if (bench == "views") {
+        nlohmann::json k = {{"ssim_indirect_min", r["ssim_indirect_min"]}, {"ssim_indirect_mean", r["ssim_indirect_mean"]},
+                            {"meets_paper_0_93", r["meets_target"]}, {"views", r["views"].size()}};
+        if (r.contains("specular_truth_ssim_combined_min"))
+            k["specular_truth_ssim_combined_min"] = r["specular_truth_ssim_combined_min"];
+        return k;
+    }
     if (bench == "sweep") {
         nlohmann::json def;
         for (const auto& p : r["points"])
@@ -122,6 +126,8 @@ int run_bench_all(int argc, char** argv) {
         .option("--sweep-lightmaps", "LIST", "lightmap resolutions of the shared scenes' sweep", "256,512")
         .option("--cornell-sweep-lightmaps", "LIST", "lightmap resolutions of the Cornell sweep", "256,512,1024")
         .option("--spp", "N", "reference paths per texel, the minimum of the converged references (sweep)", "128")
+        .option("--specular-paths", "N", "views: paths per pixel of the specular part's path-traced truth (bench\n"
+                "views --specular-paths; 0 = off)", "0")
         .option("--web-fps", "FILE", "where experiment 1's numbers are written by the web benchmark",
                 "docs/results/web_fps.json")
         .option("--gl", "egl|osmesa|glfw", "GL backend passed on", "egl");
@@ -158,6 +164,7 @@ int run_bench_all(int argc, char** argv) {
         if (b != "views" && b != "sweep" && b != "vrlm" && b != "stream")
             throw UsageError("--benches: unknown benchmark '" + b + "' (views, sweep, vrlm, stream)");
 
+    const int specular_paths = parse_int("--specular-paths", args.require("--specular-paths"), 0, 1 << 20);
     nlohmann::json summary;
     summary["quick"] = quick;
     summary["scenes"] = nlohmann::json::object();
@@ -186,6 +193,7 @@ int run_bench_all(int argc, char** argv) {
             if (bench == "views") {
                 if (quick) add({"--lightmap", lm, "--voxels", "32", "--views", "5", "--size", "64x36"});
                 else add({"--lightmap", lm, "--views", "6", "--size", "480x270"});
+                if (specular_paths > 0) add({"--specular-paths", std::to_string(specular_paths)});
             } else if (bench == "sweep") {
                 if (quick)
                     add({"--lightmap", lm, "--voxels", "16,32", "--default-voxels", "32", "--cones", "4,6", "--bounces",

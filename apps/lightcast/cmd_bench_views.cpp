@@ -214,6 +214,7 @@ int run_bench_views(int argc, char** argv) {
            "truth_rel_rmse_lightmap,truth_rel_rmse_per_pixel,truth_rel_rmse_no_gradient,truth_ssim_lightmap,"
            "truth_ssim_per_pixel,truth_ssim_no_gradient,truth_mean_ratio_lightmap,truth_mean_ratio_per_pixel\n";
     double min_ssim = 1.0, sum_ssim = 0.0, min_spec_ssim = 1.0, max_spec_rmse = 0.0;
+    double truth_ssim_min_lightmap = 1.0, truth_ssim_min_per_pixel = 1.0;   // against the path-traced specular
     for (std::size_t v = 0; v < views.size(); ++v) {
         const CameraPose& pose = views[v].pose;
         const Camera cam = camera_of_pose(pose, scene);
@@ -269,6 +270,8 @@ int run_bench_views(int argc, char** argv) {
                  ssim_luminance(lm_spec_comb, truth_comb), ssim_luminance(ps_comb, truth_comb),
                  ambient_gi ? ssim_luminance(ng_comb, truth_comb) : -1.0, mean_lum(lm_spec) / std::max(truth_mean, 1e-12),
                  mean_lum(ps_spec) / std::max(truth_mean, 1e-12)};
+            truth_ssim_min_lightmap = std::min(truth_ssim_min_lightmap, t[5]);
+            truth_ssim_min_per_pixel = std::min(truth_ssim_min_per_pixel, t[6]);
             truth_row = {{"paths_per_pixel", specular_paths}, {"seconds", truth.seconds}, {"mean_luminance", t[0]},
                          {"rms_std_error_over_mean", t[1]},
                          {"rel_rmse", {{"lightmap", t[2]}, {"per_pixel", t[3]}, {"no_gradient", t[4]}}},
@@ -342,6 +345,8 @@ int run_bench_views(int argc, char** argv) {
     j["specular_ssim_combined_min"] = min_spec_ssim;
     j["specular_rel_rmse_max"] = max_spec_rmse;
     j["specular_target"] = 0.95;
+    if (specular_paths > 0)
+        j["specular_truth_ssim_combined_min"] = {{"lightmap", truth_ssim_min_lightmap}, {"per_pixel", truth_ssim_min_per_pixel}};
     if (lightmap_in) j["lightmap_in"] = *args.get("--lightmap-in"), j["direction_in"] = *args.get("--direction-in");
     j["metric"] = "SSIM of luminance (8x8 windows, stride 4, range of the per-pixel image), indirect AOV: lightmap GI "
                   "(view: specular A retraced for each view; directional: evaluated per pixel from A and u) vs "
@@ -355,6 +360,9 @@ int run_bench_views(int argc, char** argv) {
                 "min %.4f (target 0.95), rel. RMSE max %.3f; wrote %s/views.json\n",
                 min_ssim, sum_ssim / views.size(), views.size(), to_string(bake.specular), min_spec_ssim, max_spec_rmse,
                 out.c_str());
+    if (specular_paths > 0)
+        std::printf("against the path-traced specular: combined SSIM min %.4f (lightmap), %.4f (per-pixel cones)\n",
+                    truth_ssim_min_lightmap, truth_ssim_min_per_pixel);
     return 0;
 }
 
