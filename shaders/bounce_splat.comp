@@ -1,9 +1,9 @@
-// Multiple bounces: each listed texel sends albedo x (irradiance / pi), its
-// diffusely reflected indirect radiance, to the voxel it lies in, on the side
-// of that voxel's surface its normal faces (front = along the voxel's side
-// axis, see voxel_resolve.comp), so the two faces of a thin wall keep their
-// own bounced light. Integer sums (fixed point, u_scale units per radiance
-// unit) keep it deterministic. Buried texels (under a block, behind a wall)
+// Multiple bounces: each listed texel sends its diffuse colour (base colour x
+// (1 - metallic)) x (irradiance / pi), its diffusely reflected indirect
+// radiance, to the voxel it lies in, on the side of that voxel's surface its
+// normal faces (front = along the voxel's side axis, see voxel_resolve.comp),
+// so the two faces of a thin wall keep their own bounced light. Integer sums
+// (fixed point, u_scale units per radiance unit) keep it deterministic. Buried texels (under a block, behind a wall)
 // send nothing: dilation overwrites them later, so the bake and the server's
 // bounce feedback, which splats a dilated lightmap, splat the same values.
 //
@@ -16,6 +16,7 @@ layout(local_size_x = 64) in;
 #define LC_TEXEL_LIST_ACCESS readonly
 #include "gi/texel_list.glsl"
 #include "common/color.glsl"
+#include "common/brdf.glsl"   // lc_diffuse_color
 layout(std430, binding = 2) buffer BounceAccum {
     uint u_bounce_accum[];   // 8 per voxel: front r, g, b, texel count, back r, g, b, texel count
 };
@@ -26,7 +27,8 @@ layout(std430, binding = 3) buffer BounceMax {
 
 layout(binding = 5) uniform sampler2D u_tsg_position;
 layout(binding = 6) uniform sampler2D u_tsg_normal;
-layout(binding = 7) uniform sampler2D u_tsg_albedo;
+layout(binding = 7) uniform sampler2D u_tsg_albedo;     // base colour
+layout(binding = 8) uniform sampler2D u_tsg_material;   // g = metallic
 layout(binding = 3) uniform sampler2D u_lightmap;
 layout(binding = 9) uniform sampler2D u_previous_lightmap;   // the lightmap of the previous bounce
 layout(binding = 11) uniform sampler3D u_voxel_side_axis;
@@ -48,7 +50,9 @@ void main() {
     if (texelFetch(u_buried, t, 0).r > 0.5) return;
     vec3 irradiance = texelFetch(u_lightmap, t, 0).rgb;
     if (u_tail_scale > 0.0) irradiance += (irradiance - texelFetch(u_previous_lightmap, t, 0).rgb) * u_tail_scale;
-    vec3 value = texelFetch(u_tsg_albedo, t, 0).rgb * max(irradiance, vec3(0.0));
+    // A metal reflects nothing diffusely (its base colour is its specular F0).
+    vec3 albedo = lc_diffuse_color(texelFetch(u_tsg_albedo, t, 0).rgb, texelFetch(u_tsg_material, t, 0).g);
+    vec3 value = albedo * max(irradiance, vec3(0.0));
     if (any(isnan(value)) || any(isinf(value))) value = vec3(0.0);
     if (u_pass == LC_PASS_MAX) {
         atomicMax(u_max_bits, floatBitsToUint(max(value.r, max(value.g, value.b))));

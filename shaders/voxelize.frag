@@ -2,6 +2,7 @@
 // emission to every voxel of the column it touches (conservative in depth:
 // the triangle's depth over the whole voxel footprint).
 #include "gi/voxel_accum.glsl"
+#include "common/brdf.glsl"   // lc_diffuse_color
 
 in vec3 f_voxel;
 in vec2 f_uv0;
@@ -11,6 +12,7 @@ flat in vec4 f_bounds;
 flat in vec2 f_depth_range;
 
 uniform vec4 u_base_color;
+uniform float u_metallic;
 uniform vec3 u_emission;
 uniform int u_alpha_mask;
 uniform float u_alpha_cutoff;
@@ -33,7 +35,9 @@ void main() {
     int z0 = int(floor(lo)), z1 = int(floor(hi));
     if (z1 < z0) z1 = z0;
     ivec2 xy = ivec2(floor(centre));
-    uvec3 albedo = uvec3(clamp(base.rgb, 0.0, 1.0) * 255.0 + 0.5);
+    // What the surface reflects diffusely: a metal's colour is its specular
+    // F0, not albedo (as the client's diffuse part and the reference's).
+    uvec3 albedo = uvec3(clamp(lc_diffuse_color(base.rgb, u_metallic), 0.0, 1.0) * 255.0 + 0.5);
     ivec3 normal = ivec3(round(f_normal * 127.0));
     vec3 a = abs(f_normal);
     float largest = a.x >= a.y && a.x >= a.z ? f_normal.x : (a.y >= a.z ? f_normal.y : f_normal.z);

@@ -329,6 +329,41 @@ TEST_CASE("Cornell box: oblique cones do not see their own surface (error agains
     CHECK(e3.relative_rmse < 0.75);
 }
 
+TEST_CASE("a metal reflects no light diffusely: the glossy box's metal block bakes as a black one", "[gi][accuracy]") {
+    // Its base colour is its specular F0, not an albedo: the voxels and the
+    // bounces must hold base x (1 - metallic), as the reference and the
+    // client's diffuse part do. Before, the block bounced light as white.
+    const int size = 64;
+    BakeOptions o = small_bake(size, 64);
+    o.bounces = 3;
+    Scene black = load_scene("builtin:cornell-glossy");
+    for (Mesh& m : black.meshes)
+        if (m.name == "tall-block") {
+            Material dark = black.materials[m.material];
+            dark.metallic = 0.0f;
+            dark.base_color = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+            m.material = static_cast<int>(black.materials.size());
+            black.materials.push_back(dark);
+        }
+    auto metal = test::bake_scene(load_scene("builtin:cornell-glossy"), o);
+    auto dark = test::bake_scene(black, o);
+    CHECK(metal->lightmap.rgba == dark->lightmap.rgba);
+    // And its light agrees with the reference's (64 paths a texel).
+    Scene scene = load_scene("builtin:cornell-glossy");
+    AtlasOptions ao;
+    ao.resolution = size;
+    atlas_scene(scene, ao);
+    ReferenceOptions ro;
+    ro.lightmap = size;
+    ro.spp = 64;
+    ro.seed = 7;
+    const ReferenceResult ref = trace_reference(scene, ro);
+    const LightmapError e = lightmap_error(metal->lightmap, ref.lightmap, ref.valid);
+    std::cout << "glossy box: VCT vs reference mean ratio " << e.mean_ratio << ", relative RMSE " << e.relative_rmse << "\n";
+    CHECK(e.mean_ratio > 0.8);
+    CHECK(e.mean_ratio < 1.2);
+}
+
 TEST_CASE("diffuse cones tile the hemisphere with equal solid angle", "[gi]") {
     for (int n : {1, 4, 6, 9, 16}) {
         const std::vector<glm::vec4> cones = diffuse_cone_set(n);
