@@ -303,9 +303,11 @@ TEST_CASE("two bakes give bit-identical lightmaps", "[gi][determinism]") {
 // bounce) and 0.79 (3 vs 16 bounces), 0.76 and 0.71 after; the bounds sit
 // a little above the measured errors and below the old ones, so a return of
 // the self-seeing cones fails here.
-TEST_CASE("Cornell box: oblique cones do not see their own surface (error against the reference)", "[gi][accuracy]") {
-    const int size = 64;
-    Scene scene = load_scene("builtin:cornell");
+namespace {
+
+// The path-traced reference of a built-in scene at `size`^2 (64 paths a texel).
+ReferenceResult reference_at(const std::string& name, int size, int max_bounces = 16) {
+    Scene scene = load_scene(name);
     AtlasOptions ao;
     ao.resolution = size;
     atlas_scene(scene, ao);
@@ -313,9 +315,16 @@ TEST_CASE("Cornell box: oblique cones do not see their own surface (error agains
     ro.lightmap = size;
     ro.spp = 64;
     ro.seed = 7;
-    const ReferenceResult full = trace_reference(scene, ro);
-    ro.max_bounces = 1;
-    const ReferenceResult one = trace_reference(scene, ro);
+    ro.max_bounces = max_bounces;
+    return trace_reference(scene, ro);
+}
+
+}  // namespace
+
+TEST_CASE("Cornell box: oblique cones do not see their own surface (error against the reference)", "[gi][accuracy]") {
+    const int size = 64;
+    const ReferenceResult full = reference_at("builtin:cornell", size);
+    const ReferenceResult one = reference_at("builtin:cornell", size, 1);
     BakeOptions o = small_bake(size, 64);
     auto vct1 = test::bake_scene(load_scene("builtin:cornell"), o);
     o.bounces = 3;
@@ -348,16 +357,8 @@ TEST_CASE("a metal reflects no light diffusely: the glossy box's metal block bak
     auto metal = test::bake_scene(load_scene("builtin:cornell-glossy"), o);
     auto dark = test::bake_scene(black, o);
     CHECK(metal->lightmap.rgba == dark->lightmap.rgba);
-    // And its light agrees with the reference's (64 paths a texel).
-    Scene scene = load_scene("builtin:cornell-glossy");
-    AtlasOptions ao;
-    ao.resolution = size;
-    atlas_scene(scene, ao);
-    ReferenceOptions ro;
-    ro.lightmap = size;
-    ro.spp = 64;
-    ro.seed = 7;
-    const ReferenceResult ref = trace_reference(scene, ro);
+    // And its light agrees with the reference's.
+    const ReferenceResult ref = reference_at("builtin:cornell-glossy", size);
     const LightmapError e = lightmap_error(metal->lightmap, ref.lightmap, ref.valid);
     std::cout << "glossy box: VCT vs reference mean ratio " << e.mean_ratio << ", relative RMSE " << e.relative_rmse << "\n";
     CHECK(e.mean_ratio > 0.8);
