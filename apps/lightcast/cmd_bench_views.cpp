@@ -95,6 +95,19 @@ double rel_rmse_against_truth(const FloatImage& test, const SpecularTruth& truth
            std::max(mean_luminance(truth.specular), 1e-12);
 }
 
+// Each candidate's score against the truth: the lightmap's specular part,
+// the per-pixel specular cone's and (directional) the u = 0 candidate's.
+struct TruthScores {
+    double mean = -1.0, rel_se = -1.0;   // the truth's mean luminance, its RMS SE over that (-1: not traced)
+    double rmse_lightmap = -1.0, rmse_per_pixel = -1.0, rmse_no_gradient = -1.0;   // noise taken out
+    double ssim_lightmap = -1.0, ssim_per_pixel = -1.0, ssim_no_gradient = -1.0;   // combined images
+    double ratio_lightmap = -1.0, ratio_per_pixel = -1.0;                          // of the mean luminance
+    std::vector<double> csv() const {
+        return {mean, rel_se, rmse_lightmap, rmse_per_pixel, rmse_no_gradient, ssim_lightmap, ssim_per_pixel,
+                ssim_no_gradient, ratio_lightmap, ratio_per_pixel};
+    }
+};
+
 // `combined` with its specular part `specular` swapped for another one.
 FloatImage with_specular(const FloatImage& combined, const FloatImage& specular, const FloatImage& other) {
     FloatImage out = combined;
@@ -194,7 +207,6 @@ int run_bench_views(int argc, char** argv) {
     truth_options.spp = std::max(specular_paths, 1);
     ProgressReporter truth_progress("specular truth");
     truth_options.progress = [&](const std::string& stage, float done) { truth_progress(stage, done); };
-    const auto& mean_lum = mean_luminance;
     // RMS of the luminance difference over the reference's mean luminance.
     auto rel_rmse = [&](const FloatImage& test, const FloatImage& ref) {
         double s = 0;
@@ -203,7 +215,7 @@ int run_bench_views(int argc, char** argv) {
                              0.0722 * (test.rgba[i + 2] - ref.rgba[i + 2]);
             s += d * d;
         }
-        return std::sqrt(s / std::max<std::size_t>(ref.rgba.size() / 4, 1)) / std::max(mean_lum(ref), 1e-12);
+        return std::sqrt(s / std::max<std::size_t>(ref.rgba.size() / 4, 1)) / std::max(mean_luminance(ref), 1e-12);
     };
 
     nlohmann::json rows = nlohmann::json::array();
@@ -242,7 +254,7 @@ int run_bench_views(int argc, char** argv) {
         const FloatImage lm_spec_comb = lightmap_in ? with_specular(ps_comb, ps_spec, lm_spec) : lm_comb;
         const double s_spec = ssim_luminance(lm_spec_comb, ps_comb);
         const double spec_rmse = rel_rmse(lm_spec, ps_spec);
-        const double spec_ratio = mean_lum(lm_spec) / std::max(mean_lum(ps_spec), 1e-12);
+        const double spec_ratio = mean_luminance(lm_spec) / std::max(mean_luminance(ps_spec), 1e-12);
         const double diff_rmse = rel_rmse(lm_diff, px_diff);
         double s_spec_ng = -1.0, spec_rmse_ng = -1.0;
         FloatImage ng_comb, ng_spec;
@@ -256,42 +268,48 @@ int run_bench_views(int argc, char** argv) {
         // Against the path-traced truth: each candidate's combined image with the
         // same diffuse (ps_comb with its specular part swapped for the truth's).
         nlohmann::json truth_row;
-        std::vector<double> t(10, -1.0);
+        TruthScores t;
         if (specular_paths > 0) {
             const SpecularTruth truth = path_traced_specular(scene, renderer, cam, width, height, truth_options);
             const FloatImage truth_comb = with_specular(ps_comb, ps_spec, truth.specular);
-            const double truth_mean = mean_lum(truth.specular);
+            t.mean = mean_luminance(truth.specular);
             double noise = 0;
             for (double var : truth.variance) noise += var;
-            const double truth_rel_se = std::sqrt(noise / std::max<std::size_t>(truth.variance.size(), 1)) /
-                                        std::max(truth_mean, 1e-12);
-            t = {truth_mean, truth_rel_se, rel_rmse_against_truth(lm_spec, truth),
-                 rel_rmse_against_truth(ps_spec, truth), ambient_gi ? rel_rmse_against_truth(ng_spec, truth) : -1.0,
-                 ssim_luminance(lm_spec_comb, truth_comb), ssim_luminance(ps_comb, truth_comb),
-                 ambient_gi ? ssim_luminance(ng_comb, truth_comb) : -1.0, mean_lum(lm_spec) / std::max(truth_mean, 1e-12),
-                 mean_lum(ps_spec) / std::max(truth_mean, 1e-12)};
-            truth_ssim_min_lightmap = std::min(truth_ssim_min_lightmap, t[5]);
-            truth_ssim_min_per_pixel = std::min(truth_ssim_min_per_pixel, t[6]);
-            truth_row = {{"paths_per_pixel", specular_paths}, {"seconds", truth.seconds}, {"mean_luminance", t[0]},
-                         {"rms_std_error_over_mean", t[1]},
-                         {"rel_rmse", {{"lightmap", t[2]}, {"per_pixel", t[3]}, {"no_gradient", t[4]}}},
-                         {"ssim_combined", {{"lightmap", t[5]}, {"per_pixel", t[6]}, {"no_gradient", t[7]}}},
-                         {"mean_ratio", {{"lightmap", t[8]}, {"per_pixel", t[9]}}}};
+            t.rel_se = std::sqrt(noise / std::max<std::size_t>(truth.variance.size(), 1)) / std::max(t.mean, 1e-12);
+            t.rmse_lightmap = rel_rmse_against_truth(lm_spec, truth);
+            t.rmse_per_pixel = rel_rmse_against_truth(ps_spec, truth);
+            t.ssim_lightmap = ssim_luminance(lm_spec_comb, truth_comb);
+            t.ssim_per_pixel = ssim_luminance(ps_comb, truth_comb);
+            if (ambient_gi) {
+                t.rmse_no_gradient = rel_rmse_against_truth(ng_spec, truth);
+                t.ssim_no_gradient = ssim_luminance(ng_comb, truth_comb);
+            }
+            t.ratio_lightmap = mean_luminance(lm_spec) / std::max(t.mean, 1e-12);
+            t.ratio_per_pixel = mean_luminance(ps_spec) / std::max(t.mean, 1e-12);
+            truth_ssim_min_lightmap = std::min(truth_ssim_min_lightmap, t.ssim_lightmap);
+            truth_ssim_min_per_pixel = std::min(truth_ssim_min_per_pixel, t.ssim_per_pixel);
+            truth_row = {{"paths_per_pixel", specular_paths}, {"seconds", truth.seconds}, {"mean_luminance", t.mean},
+                         {"rms_std_error_over_mean", t.rel_se},
+                         {"rel_rmse", {{"lightmap", t.rmse_lightmap}, {"per_pixel", t.rmse_per_pixel},
+                                       {"no_gradient", t.rmse_no_gradient}}},
+                         {"ssim_combined", {{"lightmap", t.ssim_lightmap}, {"per_pixel", t.ssim_per_pixel},
+                                            {"no_gradient", t.ssim_no_gradient}}},
+                         {"mean_ratio", {{"lightmap", t.ratio_lightmap}, {"per_pixel", t.ratio_per_pixel}}}};
             char no_gradient_rmse[48] = "", no_gradient_ssim[32] = "";
             if (ambient_gi) {
-                std::snprintf(no_gradient_rmse, sizeof no_gradient_rmse, ", no gradient %.3f", t[4]);
-                std::snprintf(no_gradient_ssim, sizeof no_gradient_ssim, " / %.4f", t[7]);
+                std::snprintf(no_gradient_rmse, sizeof no_gradient_rmse, ", no gradient %.3f", t.rmse_no_gradient);
+                std::snprintf(no_gradient_ssim, sizeof no_gradient_ssim, " / %.4f", t.ssim_no_gradient);
             }
             std::printf("view %zu: against the path-traced specular (%d paths/pixel, rel. SE %.3f, %.0f s): rel. RMSE "
                         "lightmap %.3f, per-pixel cones %.3f%s; combined SSIM %.4f / %.4f%s; mean ratio %.3f / %.3f\n",
-                        v, specular_paths, t[1], truth.seconds, t[2], t[3], no_gradient_rmse, t[5], t[6],
-                        no_gradient_ssim, t[8], t[9]);
+                        v, specular_paths, t.rel_se, truth.seconds, t.rmse_lightmap, t.rmse_per_pixel, no_gradient_rmse,
+                        t.ssim_lightmap, t.ssim_per_pixel, no_gradient_ssim, t.ratio_lightmap, t.ratio_per_pixel);
             write_image(out / cat("view", v, "_specular_truth_side_by_side.png"),
                         side_by_side({lm_spec, ps_spec, truth.specular, abs_difference(lm_spec, truth.specular, 4.0f),
                                       abs_difference(ps_spec, truth.specular, 4.0f)}),
                         2.0f);
         }
-        const double m0 = mean_lum(lm_ind), m1 = mean_lum(px_ind);
+        const double m0 = mean_luminance(lm_ind), m1 = mean_luminance(px_ind);
         min_ssim = std::min(min_ssim, s_ind);
         sum_ssim += s_ind;
         min_spec_ssim = std::min(min_spec_ssim, s_spec);
@@ -301,7 +319,7 @@ int run_bench_views(int argc, char** argv) {
             << "," << f.x << "," << f.y << "," << f.z << "," << s_ind << "," << s_comb << "," << m0 << "," << m1 << ","
             << s_spec << "," << spec_rmse << "," << spec_ratio << "," << diff_rmse << "," << s_spec_ng << ","
             << spec_rmse_ng;
-        for (double x : t) csv << "," << x;
+        for (double x : t.csv()) csv << "," << x;
         csv << "\n";
         nlohmann::json row = {{"view", v}, {"name", views[v].name},
                               {"eye", {pose.position.x, pose.position.y, pose.position.z}},
@@ -309,7 +327,7 @@ int run_bench_views(int argc, char** argv) {
                               {"ssim_indirect", s_ind}, {"ssim_combined", s_comb},
                               {"mean_indirect_luminance", {{"lightmap", m0}, {"per_pixel", m1}}},
                               {"specular", {{"ssim_combined", s_spec}, {"rel_rmse", spec_rmse}, {"mean_ratio", spec_ratio},
-                                            {"mean_luminance_per_pixel", mean_lum(ps_spec)}}},
+                                            {"mean_luminance_per_pixel", mean_luminance(ps_spec)}}},
                               {"diffuse_rel_rmse", diff_rmse}};
         if (ambient_gi) row["specular_no_gradient"] = {{"ssim_combined", s_spec_ng}, {"rel_rmse", spec_rmse_ng}};
         if (!truth_row.is_null()) row["specular_truth"] = truth_row;
