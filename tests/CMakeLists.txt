@@ -258,6 +258,9 @@ cli_test(bench.views.specular-truth ok
          --size 64x36 --specular-paths 16 --out ${CLI_OUT}/views-truth)
 cli_test(bench.all.specular-truth ok "against the path-traced specular: combined SSIM min 0\\.[0-9]+ \\(lightmap\\)"
          ${LC} bench all --quick --benches views --specular-paths 8 --out ${CLI_OUT}/bench-all-truth)
+# A baked (here: refined for 1 s) directional lightmap scored against the truth; its size sets --lightmap.
+cli_test(bench.views.lightmap-in ok "refined for.*against the path-traced specular: combined SSIM min 0\\.[0-9]+ \\(lightmap\\)"
+         sh -c "'${LC}' bake --scene builtin:cornell-glossy --lightmap 48 --voxels 16 --specular directional --refine-seconds 1 --out '${CLI_OUT}/lm48-refined.exr' && '${LC}' bench views --scene builtin:cornell-glossy --specular directional --voxels 16 --views 1 --size 48x27 --specular-paths 8 --lightmap-in '${CLI_OUT}/lm48-refined.exr' --direction-in '${CLI_OUT}/lm48-refined.direction.exr' --out '${CLI_OUT}/views-lightmap-in'")
 cli_test(bench.views.error.lightmap-in-view fail "--lightmap-in needs --specular directional"
          ${LC} bench views --lightmap-in x.exr --direction-in y.exr --out ${CLI_OUT}/x)
 cli_test(bench.views.error.direction-alone fail "--direction-in needs --lightmap-in"

@@ -144,7 +144,8 @@ int run_bench_views(int argc, char** argv) {
         .option("--specular-paths", "N", "> 0: paths per pixel for the path-traced specular truth (noise taken\n"
                 "out of its RMSE; 256 gives a relative SE of a few % on the glossy box); 0 = off", "0")
         .option("--lightmap-in", "LM.exr", "--specular directional: score this lightmap ('lightcast bake', e.g. a\n"
-                "refined one) instead of the bench's own bake (its volume still traces the per-pixel cones)")
+                "refined one) instead of the bench's own bake (its volume still traces the per-pixel cones; its\n"
+                "size is the --lightmap unless that is given)")
         .option("--direction-in", "U.exr", "with --lightmap-in: its gradient (bake's LM.direction.exr)")
         .option("--out", "DIR", "output folder", "bench-views");
     if (!args.parse(argc, argv, 2)) {
@@ -164,6 +165,7 @@ int run_bench_views(int argc, char** argv) {
         if (!d) throw UsageError("--lightmap-in needs --direction-in (the gradient the file was baked with)");
         lightmap_in = read_exr(*in);
         direction_in = read_exr(*d);
+        if (!args.has("--lightmap")) bake.lightmap = lightmap_in->width;   // as render --lightmap-in
         if (lightmap_in->width != bake.lightmap || lightmap_in->height != bake.lightmap)
             throw UsageError(cat(*in, " is ", lightmap_in->width, "x", lightmap_in->height, " but --lightmap is ",
                                  bake.lightmap, " (pass the --lightmap it was baked with)"));
