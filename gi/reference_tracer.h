@@ -24,6 +24,7 @@
 #include "engine/image_io.h"
 #include "engine/scene.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -166,6 +167,10 @@ private:
 // uniform over its solid angle, counting what the lightmap's RGB counts
 // (surfaces' emission and reflection; the punctual lights only through what
 // they light). Directions below the surface are left out of the mean.
+// The cap's tangent of the half-angle for a roughness (GLSL twin:
+// lc_specular_cap_tan in shaders/common/brdf.glsl).
+inline float specular_cap_tan(float roughness) { return std::clamp(roughness * roughness, 0.05f, 1.0f); }
+
 struct SpecularCap {
     glm::vec3 position{0.0f};              // on the surface
     glm::vec3 normal{0.0f};                // unit, the lit side; 0 = no surface (estimate 0)

@@ -67,7 +67,7 @@ SpecularTruth path_traced_specular(const Scene& scene, DirectRenderer& renderer,
         const glm::vec3 p(points.rgba[i * 4], points.rgba[i * 4 + 1], points.rgba[i * 4 + 2]);
         const float roughness = points.rgba[i * 4 + 3];
         const glm::vec3 v = glm::normalize(cam.position - p);
-        caps[i] = {p, n, glm::normalize(glm::reflect(-v, n)), std::clamp(roughness * roughness, 0.05f, 1.0f)};
+        caps[i] = {p, n, glm::normalize(glm::reflect(-v, n)), specular_cap_tan(roughness)};
     }
     const std::vector<CapEstimate> caps_light = trace_specular_caps(scene, caps, options);
     truth.variance.assign(pixels, 0.0);

@@ -12,6 +12,15 @@ vec3 lc_specular_f0(vec3 base_color, float metallic) {
     return mix(vec3(0.04), base_color, metallic);
 }
 
+// The specular cone's aperture (tangent of its half-angle) for a roughness:
+// alpha, kept from collapsing to a ray or opening past 45 degrees. The
+// per-pixel cone, the texture-space one and the directional lightmap's
+// evaluation use the same cap (C++ twin: specular_cap_tan in
+// gi/reference_tracer.h).
+float lc_specular_cap_tan(float roughness) {
+    return clamp(roughness * roughness, 0.05, 1.0);
+}
+
 vec3 lc_diffuse_color(vec3 base_color, float metallic) {
     return base_color * (1.0 - metallic);
 }

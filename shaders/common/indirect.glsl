@@ -16,7 +16,7 @@
 // [-range, range] to [0, 1] (docs/codec.md, layout directional_l1).
 #define LC_DIRECTION_RANGE 4.0
 
-#include "common/brdf.glsl"    // lc_diffuse_color, lc_fresnel_schlick, lc_specular_f0
+#include "common/brdf.glsl"    // lc_diffuse_color, lc_fresnel_schlick, lc_specular_f0, lc_specular_cap_tan
 #include "common/color.glsl"   // lc_luminance
 
 // What the specular luminance is scaled by.
@@ -35,7 +35,7 @@ vec3 lc_indirect(vec3 base_color, float metallic, vec3 n, vec3 v, vec4 lightmap)
 // aperture as the per-pixel cone (gi/cone_trace.glsl lc_trace_specular).
 float lc_specular_directional(float y, vec3 u, vec3 n, vec3 v, float roughness) {
     vec3 r = reflect(-v, n);
-    float tan_half = clamp(roughness * roughness, 0.05, 1.0);
+    float tan_half = lc_specular_cap_tan(roughness);
     float cap_mean = 0.5 * (1.0 + inversesqrt(1.0 + tan_half * tan_half));
     return y * max(1.0 + dot(u, cap_mean * r - (2.0 / 3.0) * n), 0.0);
 }

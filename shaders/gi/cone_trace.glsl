@@ -14,6 +14,7 @@
 #define LC_MAX_CONES 32
 #endif
 
+#include "common/brdf.glsl"   // lc_specular_cap_tan
 #include "common/color.glsl"
 #include "gi/voxel_sides.glsl"
 
@@ -239,8 +240,7 @@ vec3 lc_trace_diffuse(vec3 p, vec3 n, out float buried) {
 // the luminance of what it gathers.
 float lc_trace_specular(vec3 p, vec3 n, vec3 v, float roughness) {
     vec3 r = reflect(-v, n);
-    float alpha = roughness * roughness;
-    float tan_half = clamp(alpha, 0.05, 1.0);
+    float tan_half = lc_specular_cap_tan(roughness);
     vec3 origin = p + n * (u_voxel_size * u_normal_offset);
     vec4 s = lc_trace_cone_from(origin, r, tan_half, u_grid_size * 1.7320508, p, n);
     return lc_luminance(s.rgb);
