@@ -695,11 +695,14 @@ TEST_CASE("inside test: points within closed geometry, and benchmark views never
     CHECK(solid.inside({0.5f, 0.5f, 0.5f}));     // in the block
     CHECK_FALSE(solid.inside({2.0f, 0.5f, 0.5f}));   // in the room, beside it
 
-    // builtin:cornell's fourth view used to stand inside the tall block.
+    // builtin:cornell's second view used to stand inside the tall block, then
+    // just behind its face, which filled the frame: an eye must be out of
+    // every solid and look into the room, not into a solid a step ahead.
     const Scene cornell = load_scene("builtin:cornell");
     const InsideTest cornell_solid(cornell);
     for (const ExperimentView& v : experiment_views(cornell, cornell.cameras.at(0), 6, 16.0f / 9.0f)) {
         INFO(v.name);
         CHECK_FALSE(cornell_solid.inside(v.pose.position));
+        CHECK_FALSE(cornell_solid.inside(v.pose.position + 0.1f * v.pose.forward()));
     }
 }

@@ -89,7 +89,13 @@ std::vector<ExperimentView> experiment_views(const Scene& scene, const Camera& f
         glm::vec3 eye = c - dir * (0.3f * r) + glm::vec3(0.0f, h, 0.0f);
         const glm::vec3 target = c + dir * r + glm::vec3(0.0f, h - 0.2f * ext.y, 0.0f);
         // An eye inside geometry (builtin:cornell's tall block) sees only the
-        // inside of a solid: step it back along the view until it is out.
+        // inside of a solid: step it forward along the view until it is out,
+        // so it looks away from the solid's face. (Stepped back, it came out
+        // behind the face with the face filling the frame from a few cm.)
+        // Only if the solid goes on ahead does it step back instead.
+        const glm::vec3 start = eye;
+        for (int step = 0; step < 20 && solid.inside(eye); ++step) eye += dir * (0.05f * r);
+        if (solid.inside(eye)) eye = start;
         for (int step = 0; step < 20 && solid.inside(eye); ++step) eye -= dir * (0.05f * r);
         std::ostringstream name;
         name << "azimuth " << std::lround(glm::degrees(az)) << " deg, height " << std::setprecision(3)

@@ -122,8 +122,8 @@ int run_bench_views(int argc, char** argv) {
     ArgParser args("lightcast bench views [options] --out DIR",
                    "Experiment 2 of the paper: at --views deterministic views (the scene's camera or\n"
                    "--look-at, then views from near the bounds' centre at evenly spaced azimuths, a little\n"
-                   "below and above it; an eye inside geometry steps back along its view until it is out), the\n"
-                   "indirect light sampled from the lightmap (with the specular part\n"
+                   "below and above it; an eye inside geometry steps forward along its view until it is out,\n"
+                   "so it looks away from the solid), the indirect light sampled from the lightmap (with the specular part\n"
                    "recomputed for that view, as a camera-move frame does) against the same cones traced per\n"
                    "pixel (screen-vct): SSIM of the luminance of the indirect AOV, and of the combined image.\n"
                    "The specular part alone (--specular view or directional): the combined image with the\n"
