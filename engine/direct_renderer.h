@@ -33,7 +33,8 @@ struct DirectRendererOptions {
 // factor the specular luminance is scaled by: IndirectSpecular = it x L).
 enum class RenderOutput {
     Combined, Direct, Indirect, Albedo, IndirectSpecular, IndirectDiffuse,
-    SurfacePoint, SurfaceNormal, SpecularFresnel
+    SurfacePoint, SurfaceNormal, SpecularFresnel,
+    LightmapIrradiance   // the GI's diffuse RGB itself (irradiance / pi), no albedo: shows a lightmap as it is
 };
 
 // Indirect light for the forward pass. The renderer calls bind() before

@@ -10,8 +10,10 @@ namespace lc {
 
 double lightmap_luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
-LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
-                             const LightmapErrorOptions& options) {
+namespace {
+
+// Throws std::invalid_argument naming what differs; returns the texel count.
+std::size_t check_sizes(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask) {
     if (test.width != reference.width || test.height != reference.height)
         throw std::invalid_argument(cat("lightmap error: sizes differ (", test.width, "x", test.height, " against reference ",
                                         reference.width, "x", reference.height, ")"));
@@ -20,6 +22,14 @@ LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference
         throw std::invalid_argument("lightmap error: an image's pixel data does not match its size");
     if (mask.size() != n)
         throw std::invalid_argument(cat("lightmap error: mask has ", mask.size(), " entries for ", n, " texels"));
+    return n;
+}
+
+}  // namespace
+
+LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
+                             const LightmapErrorOptions& options) {
+    const std::size_t n = check_sizes(test, reference, mask);
     if (!(options.floor_fraction >= 0.0)) throw std::invalid_argument("lightmap error: floor fraction must be >= 0");
     if (std::isnan(options.absolute_floor)) throw std::invalid_argument("lightmap error: the floor is NaN");
 
@@ -71,6 +81,24 @@ bool class_map_has_enclosure(const std::vector<std::uint8_t>& classes) {
     for (std::uint8_t c : classes)
         if (c & (kSurfaceEnclosed | kSurfaceNotEnclosed)) return true;
     return false;
+}
+
+FloatImage lightmap_error_map(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
+                              double floor) {
+    check_sizes(test, reference, mask);
+    FloatImage map;
+    map.width = reference.width;
+    map.height = reference.height;
+    map.rgba.assign(reference.rgba.size(), 0.0f);
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+        if (!mask[i]) continue;
+        const double r = lightmap_luminance(&reference.rgba[4 * i]), t = lightmap_luminance(&test.rgba[4 * i]);
+        const double d = (t - r) / std::max(r, floor);
+        if (!std::isfinite(d)) continue;
+        map.rgba[4 * i] = static_cast<float>(std::max(d, 0.0));
+        map.rgba[4 * i + 2] = static_cast<float>(std::max(-d, 0.0));
+    }
+    return map;
 }
 
 std::vector<ClassError> lightmap_error_by_class(const FloatImage& test, const FloatImage& reference,

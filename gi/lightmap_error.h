@@ -91,6 +91,15 @@ double lightmap_luminance(const float* rgba);
 LightmapError lightmap_error(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
                              const LightmapErrorOptions& options = {});
 
+// Where the error lies, as a lightmap that shows it on the scene (`render
+// --gi lightmap --lightmap-in MAP.exr --aov irradiance`): per texel the signed
+// relative error of the luminance, d = (test - reference) / max(reference,
+// floor), as R = max(d, 0) (too bright) and B = max(-d, 0) (too dark); G and
+// A (no specular part) are 0, and so is every texel outside the mask or with
+// a value that is not finite. `floor`: LightmapError::floor of the same images.
+FloatImage lightmap_error_map(const FloatImage& test, const FloatImage& reference, const std::vector<std::uint8_t>& mask,
+                              double floor);
+
 // The same metrics per surface class (kSurfaceClasses order), each over the
 // mask's texels of that class, relative errors with the whole mask's floor.
 // `classes` has one byte of SurfaceClass bits per texel.

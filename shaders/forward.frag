@@ -99,5 +99,6 @@ void main() {
     else if (u_output == 5) color = lc_diffuse_color(base.rgb, u_metallic) * gi.rgb;
     else if (u_output == 7) color = n;
     else if (u_output == 8) color = lc_indirect_fresnel(base.rgb, u_metallic, n, v);
+    else if (u_output == 9) color = gi.rgb;
     o_color = u_output == 6 ? vec4(v_world, u_roughness) : vec4(color, 1.0);
 }

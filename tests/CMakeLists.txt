@@ -83,6 +83,10 @@ cli_test(render.gi-lightmap ok "gi lightmap"
          ${LC} render --gi lightmap --lightmap 64 --voxels 32 --size 48x36 --out ${CLI_OUT}/gi-lightmap.png)
 cli_test(render.gi-screen-vct ok "gi screen-vct"
          ${LC} render --gi screen-vct --aov indirect --lightmap 64 --voxels 32 --size 48x36 --out ${CLI_OUT}/gi-vct.png)
+cli_test(bench.error.map ok "wrote .*errmap.exr .signed relative error.*wrote .*errmap.png .32x24"
+         sh -c "'${LC}' bake --lightmap 32 --voxels 16 --bounces 2 --out '${CLI_OUT}/errmap-vct.exr' && '${LC}' bake --reference --no-reference-cache --lightmap 32 --spp 4 --max-bounces 2 --out '${CLI_OUT}/errmap-ref.exr' && '${LC}' bench error --vct '${CLI_OUT}/errmap-vct.exr' --reference '${CLI_OUT}/errmap-ref.exr' --map '${CLI_OUT}/errmap.exr' && '${LC}' render --gi lightmap --lightmap-in '${CLI_OUT}/errmap.exr' --aov irradiance --size 32x24 --out '${CLI_OUT}/errmap.png'")
+cli_test(error.map-png fail "--map x.png: the map is a lightmap, write it as .exr"
+         ${LC} bench error --vct ${CLI_OUT}/a.exr --reference ${CLI_OUT}/b.exr --map x.png)
 cli_test(error.direction-pair fail "--vct-direction and --reference-direction go together"
          ${LC} bench error --vct ${CLI_OUT}/a.exr --reference ${CLI_OUT}/b.exr --vct-direction ${CLI_OUT}/c.exr)
 cli_test(error.direction-scene fail "--vct-direction needs --scene"

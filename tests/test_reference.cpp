@@ -633,6 +633,19 @@ TEST_CASE("lightmap_error: exact numbers on hand-made images", "[reference-gt]")
     CHECK(n.non_finite == 1);
     CHECK(n.compared == 2);
 
+    // The error map: d = (vct - ref) / max(ref, floor) as R (too bright) and
+    // B (too dark); nothing outside the mask, no G or A.
+    const FloatImage map = lightmap_error_map(vct, ref, mask, e.floor);
+    REQUIRE(map.rgba.size() == ref.rgba.size());
+    CHECK(map.rgba[0] == Approx(0.5f));     // 1.5 against 1
+    CHECK(map.rgba[2] == 0.0f);
+    CHECK(map.rgba[4] == 0.0f);             // 1 against 2: -0.5
+    CHECK(map.rgba[6] == Approx(0.5f));
+    CHECK(map.rgba[8] == Approx(0.1f).epsilon(1e-3));   // 0.001 against the floor 0.01
+    for (int k = 0; k < 4; ++k) CHECK(map.rgba[12 + k] == 0.0f);   // masked out
+    for (int t = 0; t < 4; ++t) CHECK(map.rgba[4 * t + 1] + map.rgba[4 * t + 3] == 0.0f);
+    CHECK_THROWS_AS(lightmap_error_map(vct, ref, {1, 1}, e.floor), std::invalid_argument);
+
     // The mask a reference EXR carries in A.
     FloatImage r2 = ref;
     r2.rgba[3] = -1.0f;

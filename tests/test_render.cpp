@@ -5,6 +5,7 @@
 #include "engine/gpu_scene.h"
 #include "engine/mesh_builder.h"
 #include "engine/scene_loader.h"
+#include "gi/gi_sources.h"
 #include "tests/gl_fixture.h"
 #include "tests/image_compare.h"
 #include "tests/temp_dir.h"
@@ -160,7 +161,7 @@ TEST_CASE("direct light follows the inverse square law and emission adds", "[gl]
     CHECK(glowing.g == Approx(centre.g + 2.0f).epsilon(0.01));
 }
 
-TEST_CASE("the surface AOVs give each pixel's point, roughness, normal and the specular part's Fresnel factor",
+TEST_CASE("the surface AOVs give each pixel's point, roughness, normal, the specular part's Fresnel factor and the GI's irradiance",
           "[gl][render]") {
     test::gl_context();
     // A metal floor 2 m wide seen from above and aside: the image's corners see nothing.
@@ -201,6 +202,25 @@ TEST_CASE("the surface AOVs give each pixel's point, roughness, normal and the s
     // Where no surface is, the normal is 0 (ground truth skips the pixel).
     const float* corner = normals.at(0, 0);
     CHECK(glm::vec3(corner[0], corner[1], corner[2]) == glm::vec3(0.0f));
+
+    // The lightmap's RGB as it is, whatever the surface: this metal has no
+    // diffuse part, so its indirect AOV holds none of it.
+    FloatImage constant;
+    constant.width = constant.height = 4;
+    for (int i = 0; i < 16; ++i) constant.rgba.insert(constant.rgba.end(), {0.25f, 0.5f, 0.125f, 0.0f});
+    LightmapGi gi(constant);
+    renderer.set_gi(&gi);
+    renderer.set_output(RenderOutput::LightmapIrradiance);
+    const FloatImage irradiance = renderer.render(camera, size, size);
+    renderer.set_output(RenderOutput::IndirectDiffuse);
+    const FloatImage diffuse = renderer.render(camera, size, size);
+    const glm::ivec2 px = project(camera, size, size, glm::vec3(0.3f, 0.0f, 0.4f));
+    const float* e = irradiance.at(px.x, px.y);
+    CHECK(glm::vec3(e[0], e[1], e[2]) == glm::vec3(0.25f, 0.5f, 0.125f));
+    CHECK(diffuse.at(px.x, px.y)[1] == 0.0f);
+    const float* none = irradiance.at(0, 0);
+    CHECK(glm::vec3(none[0], none[1], none[2]) == glm::vec3(0.0f));
+    renderer.set_gi(nullptr);
 }
 
 TEST_CASE("viewers cull a single-sided material's back faces and draw both faces of a double-sided one",

@@ -5,6 +5,7 @@
 #include "apps/common/cli_args.h"
 #include "apps/common/gi_setup.h"
 #include "apps/common/scene_setup.h"
+#include "engine/image_io.h"
 #include "engine/log.h"
 #include "gi/lightmap_error.h"
 #include "gi/reference_cache.h"
@@ -61,7 +62,10 @@ int run_bench_error(int argc, char** argv) {
                    "specular's gradient u against a reference u, e.g. 'bake --specular directional\n"
                    "--refine-seconds T' run until converged (docs/refinement.md): RMS of the difference along and\n"
                    "across the normal, and the client's specular (32 cosine-distributed reflection directions per\n"
-                   "texel, anchored at the reference's luminance) as a relative RMS, beside that of u = 0.");
+                   "texel, anchored at the reference's luminance) as a relative RMS, beside that of u = 0.\n"
+                   "--map MAP.exr: where the error lies, as a lightmap of the signed relative error (R: too\n"
+                   "bright, B: too dark, 1 = 100 %) to see on the scene with 'lightcast render --gi lightmap\n"
+                   "--lightmap-in MAP.exr --aov irradiance'.");
     add_scene_options(args);
     args.option("--vct", "LM.exr", "the lightmap to measure ('lightcast bake --out')")
         .option("--reference", "REF.exr", "the reference ('lightcast bake --reference --out')")
@@ -69,7 +73,8 @@ int run_bench_error(int argc, char** argv) {
         .option("--vct-direction", "U.exr", "the gradient texture to measure ('bake --specular directional': LM.direction.exr)")
         .option("--reference-direction", "U.exr", "the reference gradient (a converged refined bake's LM.direction.exr)")
         .option("--specular-tan", "X", "the caps' tan(half angle) for the client's specular (roughness^2; 0.05..1)", "0.25")
-        .option("--json", "OUT.json", "also write the numbers as JSON");
+        .option("--json", "OUT.json", "also write the numbers as JSON")
+        .option("--map", "MAP.exr", "also write the signed relative error per texel as a lightmap (R too bright, B too dark)");
     if (!args.parse(argc, argv, 2)) {
         std::fputs(args.help().c_str(), stdout);
         return 0;
@@ -82,6 +87,8 @@ int run_bench_error(int argc, char** argv) {
         if (!args.has("--scene")) throw UsageError("--vct-direction needs --scene (the texels' normals)");
         if (!(tan_half >= 0.05f && tan_half <= 1.0f)) throw UsageError("--specular-tan must be in [0.05, 1]");
     }
+    if (auto map = args.get("--map"); map && std::filesystem::path(*map).extension() != ".exr")
+        throw UsageError("--map " + *map + ": the map is a lightmap, write it as .exr");
     LightmapErrorOptions options;
     options.floor_fraction = parse_float("--floor", args.require("--floor"));
     if (!(options.floor_fraction >= 0.0)) throw UsageError("--floor must be >= 0");
@@ -103,6 +110,12 @@ int run_bench_error(int argc, char** argv) {
     j["reference"] = ref_path;
     print_error("all", e);
     if (e.non_finite) std::printf("%zu texels skipped: NaN/Inf\n", e.non_finite);
+    if (auto path = args.get("--map")) {
+        write_image(*path, lightmap_error_map(vct, ref, mask, e.floor));
+        std::printf("wrote %s (signed relative error: R too bright, B too dark; render --gi lightmap --lightmap-in %s "
+                    "--aov irradiance)\n",
+                    path->c_str(), path->c_str());
+    }
     if (const auto classes = surface_classes(args, ref_path, ref.width)) {
         const std::vector<ClassError> per_class = lightmap_error_by_class(vct, ref, mask, *classes, options);
         j["classes"] = class_errors_json(per_class);

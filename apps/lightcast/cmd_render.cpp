@@ -22,7 +22,8 @@ RenderOutput parse_aov(const std::string& v) {
     if (v == "direct") return RenderOutput::Direct;
     if (v == "indirect") return RenderOutput::Indirect;
     if (v == "albedo") return RenderOutput::Albedo;
-    throw UsageError("--aov " + v + ": expected combined, direct, indirect or albedo");
+    if (v == "irradiance") return RenderOutput::LightmapIrradiance;
+    throw UsageError("--aov " + v + ": expected combined, direct, indirect, albedo or irradiance");
 }
 
 }  // namespace
@@ -43,7 +44,9 @@ int run_render(int argc, char** argv) {
                 "unless that is given)")
         .option("--direction-in", "U.exr", "with --lightmap-in: its directional-specular gradient (bake --specular\n"
                 "directional writes LM.direction.exr); the specular part is then evaluated for this camera")
-        .option("--aov", "combined|direct|indirect|albedo", "what to write", "combined")
+        .option("--aov", "combined|direct|indirect|albedo|irradiance",
+                "what to write (irradiance: the GI's diffuse RGB as it is, irradiance / pi, no albedo; e.g. a bench error --map)",
+                "combined")
         .option("--exposure", "EV", "exposure in stops applied before PNG encoding", "0")
         .option("--shadow-res", "N", "shadow map resolution in texels", "1024")
         .option("--out", "IMG", "output image (.png or .exr)");
