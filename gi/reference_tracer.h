@@ -160,6 +160,10 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+// The specular cone's cap: the tangent of its half-angle for a roughness
+// (GLSL twin: lc_specular_cap_tan in shaders/common/brdf.glsl).
+inline float specular_cap_tan(float roughness) { return std::clamp(roughness * roughness, 0.05f, 1.0f); }
+
 // The ground truth of the specular cone (shaders/gi/cone_trace.glsl
 // lc_trace_specular; common/indirect.glsl lc_specular_directional evaluates
 // the same cap from a directional lightmap): the mean luminance of the light
@@ -167,10 +171,6 @@ private:
 // uniform over its solid angle, counting what the lightmap's RGB counts
 // (surfaces' emission and reflection; the punctual lights only through what
 // they light). Directions below the surface are left out of the mean.
-// The cap's tangent of the half-angle for a roughness (GLSL twin:
-// lc_specular_cap_tan in shaders/common/brdf.glsl).
-inline float specular_cap_tan(float roughness) { return std::clamp(roughness * roughness, 0.05f, 1.0f); }
-
 struct SpecularCap {
     glm::vec3 position{0.0f};              // on the surface
     glm::vec3 normal{0.0f};                // unit, the lit side; 0 = no surface (estimate 0)

@@ -3,9 +3,10 @@
 // radiance, to the voxel it lies in, on the side of that voxel's surface its
 // normal faces (front = along the voxel's side axis, see voxel_resolve.comp),
 // so the two faces of a thin wall keep their own bounced light. Integer sums
-// (fixed point, u_scale units per radiance unit) keep it deterministic. Buried texels (under a block, behind a wall)
-// send nothing: dilation overwrites them later, so the bake and the server's
-// bounce feedback, which splats a dilated lightmap, splat the same values.
+// (fixed point, u_scale units per radiance unit) keep it deterministic.
+// Buried texels (under a block, behind a wall) send nothing: dilation
+// overwrites them later, so the bake and the server's bounce feedback, which
+// splats a dilated lightmap, splat the same values.
 //
 // The last bounce can send the whole rest of the series instead (gi/bounce.h):
 // L + (L - L_previous) * u_tail_scale, the lightmap with the geometric tail of

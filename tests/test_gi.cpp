@@ -307,16 +307,12 @@ namespace {
 
 // The path-traced reference of a built-in scene at `size`^2 (64 paths a texel).
 ReferenceResult reference_at(const std::string& name, int size, int max_bounces = 16) {
-    Scene scene = load_scene(name);
-    AtlasOptions ao;
-    ao.resolution = size;
-    atlas_scene(scene, ao);
     ReferenceOptions ro;
     ro.lightmap = size;
     ro.spp = 64;
     ro.seed = 7;
     ro.max_bounces = max_bounces;
-    return trace_reference(scene, ro);
+    return test::reference_for(load_scene(name), ro);
 }
 
 }  // namespace
