@@ -20,6 +20,7 @@ add_library(lc_gi STATIC
   bvh.cpp
   gpu_path_tracer.cpp
   lightmap_refiner.cpp
+  streamed_lightmap.cpp
   cpu_refine_worker.cpp
 )
 target_link_libraries(lc_gi PUBLIC lc_engine PRIVATE embree)

@@ -32,9 +32,12 @@ VrlmMarker::VrlmMarker(int lightmap_resolution, const MarkerOptions& options)
       mark_program_({{GL_COMPUTE_SHADER, "vrlm_mark.comp"}}),
       fbo_(Framebuffer::create()),
       markmap_(Texture::create(GL_TEXTURE_2D)),
+      in_view_(Texture::create(GL_TEXTURE_2D)),
       valid_(Buffer::create()) {
     glTextureStorage2D(markmap_.id(), 1, GL_R8UI, resolution_, resolution_);
+    glTextureStorage2D(in_view_.id(), 1, GL_R8UI, resolution_, resolution_);
     clear();
+    clear_in_view();
     glNamedBufferStorage(valid_.id(), (1 + static_cast<GLsizeiptr>(resolution_) * resolution_) * sizeof(GLuint), nullptr,
                          GL_DYNAMIC_STORAGE_BIT);
 }
@@ -58,6 +61,7 @@ void VrlmMarker::list_valid_texels(const TexelGBuffer& tsg) {
     valid_count_ = list.size() - 1;
     valid_generation_ = tsg.generation();
     clear();   // texels that lost their surface keep no mark
+    clear_in_view();
 }
 
 void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras) {
@@ -122,6 +126,7 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
     tsg.bind();
     glBindImageTexture(0, markmap_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8UI);
     glBindImageTexture(1, stale, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R8UI);
+    glBindImageTexture(2, in_view_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R8UI);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, texel_list);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, valid_.id());
     if (valid_count_ > 0) glDispatchCompute(static_cast<GLuint>((valid_count_ + 63) / 64), 1, 1);
@@ -133,11 +138,21 @@ void VrlmMarker::clear() {
     glClearTexImage(markmap_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 }
 
-std::vector<std::uint8_t> VrlmMarker::read_markmap() const {
-    std::vector<std::uint8_t> out(static_cast<std::size_t>(resolution_) * resolution_);
+void VrlmMarker::clear_in_view() {
+    const GLuint zero = 0;
+    glClearTexImage(in_view_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+}
+
+namespace {
+std::vector<std::uint8_t> read_r8ui(GLuint texture, int resolution) {
+    std::vector<std::uint8_t> out(static_cast<std::size_t>(resolution) * resolution);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(markmap_.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, static_cast<GLsizei>(out.size()), out.data());
+    glGetTextureImage(texture, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, static_cast<GLsizei>(out.size()), out.data());
     return out;
 }
+}  // namespace
+
+std::vector<std::uint8_t> VrlmMarker::read_markmap() const { return read_r8ui(markmap_.id(), resolution_); }
+std::vector<std::uint8_t> VrlmMarker::read_in_view() const { return read_r8ui(in_view_.id(), resolution_); }
 
 }  // namespace lc

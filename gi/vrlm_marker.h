@@ -3,7 +3,9 @@
 // an R8UI texture over the lightmap, bit 0 = needs specular, bit 1 = needs
 // diffuse, and appends the marked texels to the cone tracer's list. Which
 // bits a visible texel gets is the scheduler's FramePlan. The pass visits
-// the TSG's surface texels only (listed once per TSG).
+// the TSG's surface texels only (listed once per TSG). A marking that tests
+// the cameras also writes which texels they see (in_view()), which the server
+// uses to send what is out of view only once the lightmap settles.
 #pragma once
 
 #include "engine/depth_pass.h"
@@ -41,6 +43,10 @@ public:
              const std::vector<CameraPose>& cameras, GLuint stale, GLuint texel_list, StageTimer* timer = nullptr);
 
     GLuint markmap() const { return markmap_.id(); }   // R8UI
+    // R8UI, 1 = in view of one of the cameras of the last run that tested
+    // them (plan.mark_visible); kept through runs that do not.
+    GLuint in_view() const { return in_view_.id(); }
+    std::vector<std::uint8_t> read_in_view() const;
     std::vector<std::uint8_t> read_markmap() const;
     // Nothing marked (a frame with nothing to compute skips run()).
     void clear();
@@ -50,13 +56,14 @@ public:
 private:
     void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras);
     void list_valid_texels(const TexelGBuffer& tsg);
+    void clear_in_view();
 
     int resolution_;
     MarkerOptions options_;
     DepthPass depth_pass_;
     Program mark_program_;
     Framebuffer fbo_;
-    Texture depth_maps_, markmap_;
+    Texture depth_maps_, markmap_, in_view_;
     Buffer valid_;                     // count, then the surface texels (x | y << 16, in 8x8 tiles)
     std::size_t valid_count_ = 0;
     std::uint64_t valid_generation_ = 0;   // the TSG run it lists (0: none yet)

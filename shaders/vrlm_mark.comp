@@ -9,6 +9,8 @@
 // 8 cameras: the current and predicted ones of every client):
 //   d <= d_map + u_depth_bias + d * u_depth_slope
 // (the slope covers a few depth-map pixels of surface at distance d).
+// A run that tests cameras also records visibility itself in u_in_view (what
+// the server streams at once while a light change settles).
 #define LC_TEXEL_LIST_ACCESS
 #include "gi/texel_list.glsl"
 
@@ -23,6 +25,7 @@ layout(binding = 5) uniform sampler2D u_tsg_position;
 layout(binding = 20) uniform sampler2DArray u_depth_maps;   // one layer per camera, [0,1] depth
 layout(r8ui, binding = 0) uniform writeonly uimage2D u_markmap;
 layout(r8ui, binding = 1) uniform readonly uimage2D u_stale;      // 1 = diffuse out of date
+layout(r8ui, binding = 2) uniform writeonly uimage2D u_in_view;   // 1 = a camera sees it (written when they are tested)
 
 uniform int u_camera_count;
 uniform mat4 u_view_proj[8];
@@ -51,13 +54,14 @@ void main() {
     uint entry = u_valid[gl_GlobalInvocationID.x];
     ivec2 t = ivec2(entry & 0xffffu, entry >> 16);
     vec4 pos = texelFetch(u_tsg_position, t, 0);
+    bool visible = false;
+    for (int i = 0; i < u_camera_count && !visible; ++i) visible = visible_in(i, pos.xyz);
+    if (u_camera_count > 0) imageStore(u_in_view, t, uvec4(visible ? 1u : 0u));
     uint mark = 0u;
     if (u_all == 1) {
         mark = 3u;
     } else {
         bool stale = imageLoad(u_stale, t).r != 0u;
-        bool visible = false;
-        for (int i = 0; i < u_camera_count && !visible; ++i) visible = visible_in(i, pos.xyz);
         if (visible && u_visible_specular == 1) mark |= 1u;
         if (visible && u_visible_diffuse == 1 && stale) mark |= 2u;
         if (stale && t.y >= u_fill_rows.x && t.y < u_fill_rows.y) mark |= 2u;

@@ -381,6 +381,10 @@ FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options)
     } else {
         p.rc.i_rc_method = X264_RC_CRF;
         p.rc.f_rf_constant = options.crf;
+        if (options.steady_quantizer) {
+            p.rc.f_qcompress = 1.0f;
+            p.rc.i_aq_mode = X264_AQ_NONE;
+        }
     }
     if (x264_param_apply_profile(&p, "high") < 0) throw std::runtime_error(impl_->why("x264 rejected profile high"));
 

@@ -112,6 +112,13 @@ struct CodecOptions {
     int fps = 30;                // nominal rate: timestamps, rate control, level
     int keyint = 0;              // > 0: an IDR at least every keyint frames; 0: only forced ones
     const char* preset = "veryfast";   // x264 preset (speed/size trade-off)
+    // Constant quality: every frame at the quantizer the CRF gives a frame of
+    // average complexity (x264 qcomp 1, no adaptive quantization). With x264's
+    // defaults (qcomp 0.6, AQ) a frame that changes much is quantized coarser,
+    // and each frame after it, however little changed, is spent refining it:
+    // sending an unchanged lightmap again cost 15-38 KB a frame instead of
+    // 26 B (docs/codec.md). false: x264's defaults (pictures, pixel streaming).
+    bool steady_quantizer = true;
 };
 
 // The VUI tags written into the SPS (H.273 code points).

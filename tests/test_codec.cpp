@@ -284,6 +284,46 @@ TEST_CASE("encoded stream decodes to the lightmap within the PSNR target", "[cod
     CHECK(worst_curve >= 40.0);
 }
 
+TEST_CASE("the steady quantizer: re-sending a lightmap after a large change costs next to nothing", "[codec]") {
+    // A light change (the spot moves, the gradients shift), then the same
+    // lightmap again and again, as a server sends while only a few texels
+    // change. x264's defaults quantize the large change coarsely and spend
+    // every later frame refining it; the steady quantizer does not.
+    const int n = 128;
+    const ToneCurve curve;
+    const FloatImage before = synthetic_lightmap(n, 0.0f), after = synthetic_lightmap(n, 2.0f);
+    const ByteImage target = pack_lightmap(after, curve);
+    std::size_t repeat_bytes[2] = {0, 0};
+    double psnr_after_change[2] = {0, 0};
+    for (bool steady : {true, false}) {
+        CAPTURE(steady);
+        CodecOptions options;
+        options.steady_quantizer = steady;
+        LightmapEncoder enc(n, options, curve);
+        Decoder dec;
+        ByteImage decoded;
+        REQUIRE(dec.decode(enc.encode(before, true), decoded));
+        const auto change = enc.encode(after, false);
+        REQUIRE(dec.decode(change, decoded));
+        const double psnr_change = psnr_rgb8(target, decoded);
+        std::size_t repeats = 0;
+        for (int i = 0; i < 4; ++i) {
+            const auto au = enc.encode(after, false);
+            repeats += au.size();
+            REQUIRE(dec.decode(au, decoded));
+        }
+        std::printf("[codec] %s quantizer: the change %zu bytes (PSNR %.2f dB), then 4 unchanged frames %zu bytes "
+                    "(PSNR %.2f dB)\n",
+                    steady ? "steady" : "adaptive", change.size(), psnr_change, repeats, psnr_rgb8(target, decoded));
+        repeat_bytes[steady ? 0 : 1] = repeats;
+        psnr_after_change[steady ? 0 : 1] = psnr_change;
+        CHECK(psnr_change >= 40.0);
+    }
+    CHECK(repeat_bytes[0] * 4 < repeat_bytes[1]);
+    // What the steady quantizer does not re-send it sent with the change.
+    CHECK(psnr_after_change[0] > psnr_after_change[1]);
+}
+
 TEST_CASE("a charted lightmap with hard borders", "[codec]") {
     // Closer to a baked atlas: rectangular charts of different colours on a
     // black background, smooth inside, hard edges (where 4:2:0 chroma hurts).

@@ -434,6 +434,96 @@ TEST_CASE("a light moved in process (the studio with --serve) reaches connected 
     CHECK(mean_after > mean_before * 1.1);   // four times the light: a brighter lightmap in the client's stream
 }
 
+TEST_CASE("while a light change settles, texels in view stream at once and the rest once, settled", "[server][hold]") {
+    // Three bounces: the light change traces what the camera sees, the fill
+    // the rest, then two fed-back bounces change every texel twice more.
+    for (bool hold : {true, false}) {
+        CAPTURE(hold);
+        ServerFixture f("secret", 64, [&](RenderServerOptions& o) {
+            o.bake.specular = SpecularMode::Directional;
+            o.bake.bounces = 3;
+            o.hold_out_of_view = hold;
+        });
+        WsTestClient c(f.server->port(), f.pump());
+        const proto::Hello hello = expect_hello(c, f);
+        const int id = int(hello.client_id);
+        c.send_text(camera_json(0.1, {0.0f, 1.0f, 1.2f}));   // near the back wall: much is out of view
+        while (next_frame(c, f, nullptr, 600)) {}             // the key frame and the first fill
+        REQUIRE_FALSE(f.server->holding_out_of_view());
+        const FloatImage sent_before = f.server->client_lightmap(id);
+
+        std::vector<Light> lights = f.server->lights();
+        lights[0].intensity *= 3.0f;
+        lights[0].position.x += 0.4f;
+        f.server->set_lights(lights);
+        const int n = int(hello.lightmap_size);
+        std::vector<float> pos(std::size_t(n) * n * 4);
+        glGetTextureImage(f.server->baker().tsg().position(), 0, GL_RGBA, GL_FLOAT, GLsizei(pos.size() * sizeof(float)), pos.data());
+        std::vector<std::uint8_t> buried(std::size_t(n) * n);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glGetTextureImage(f.server->baker().buried(), 0, GL_RED, GL_UNSIGNED_BYTE, GLsizei(buried.size()), buried.data());
+        // A texel of its own (not padding, not buried): what the hold moves.
+        auto own = [&](std::size_t t) { return pos[t * 4 + 3] > 0.0f && buried[t] == 0; };
+        auto same = [](const FloatImage& a, const FloatImage& b, std::size_t t) {
+            for (int k = 0; k < 4; ++k)
+                if (a.rgba[t * 4 + k] != b.rgba[t * 4 + k]) return false;
+            return true;
+        };
+        std::vector<int> values_out_of_view(std::size_t(n) * n, 1);   // distinct values each texel streamed
+        FloatImage last_sent = sent_before;
+        std::vector<std::uint8_t> in_view;
+        int frames = 0, held_frames = 0;
+        std::size_t in_view_count = 0, out_of_view_count = 0;
+        do {
+            f.server->service(0);
+            f.server->frame();
+            ++frames;
+            const FloatImage sent = f.server->client_lightmap(id), computed = f.server->lightmap();
+            if (frames == 1) {
+                in_view = f.server->baker().marker().read_in_view();
+                for (std::size_t t = 0; t < in_view.size(); ++t)
+                    if (own(t)) ++(in_view[t] ? in_view_count : out_of_view_count);
+            }
+            held_frames += f.server->holding_out_of_view();
+            std::size_t in_view_behind = 0, out_of_view_moved = 0;
+            for (std::size_t t = 0; t < in_view.size(); ++t) {
+                if (!own(t)) continue;
+                if (in_view[t] && !same(sent, computed, t)) ++in_view_behind;
+                if (!in_view[t] && !same(sent, last_sent, t)) ++values_out_of_view[t];
+                if (!in_view[t] && f.server->holding_out_of_view() && !same(sent, sent_before, t)) ++out_of_view_moved;
+            }
+            CHECK(in_view_behind == 0);      // what the camera sees is sent as computed, every frame
+            CHECK(out_of_view_moved == 0);   // while holding, the rest is what the client had
+            last_sent = sent;
+        } while (f.server->baker_filling() && frames < 200);
+        REQUIRE(frames < 200);
+        CHECK_FALSE(f.server->holding_out_of_view());
+        const FloatImage settled = f.server->lightmap(), sent = f.server->client_lightmap(id);
+        std::size_t sent_once = 0, sent_more = 0, mismatched = 0;
+        for (std::size_t t = 0; t < in_view.size(); ++t) {
+            if (!own(t)) continue;
+            mismatched += !same(sent, settled, t);
+            if (in_view[t]) continue;
+            sent_once += values_out_of_view[t] == 2;
+            sent_more += values_out_of_view[t] > 2;
+        }
+        std::cout << "light change, hold " << (hold ? "on" : "off") << ": " << in_view_count << " texels in view, "
+                  << out_of_view_count << " out of view; " << frames << " frames to settle (" << held_frames
+                  << " holding); out of view streamed once " << sent_once << ", more often " << sent_more << "\n";
+        REQUIRE(in_view_count > 0);
+        REQUIRE(out_of_view_count > in_view_count / 10);
+        CHECK(mismatched == 0);   // settled, the client has the whole lightmap
+        if (hold) {
+            CHECK(held_frames == frames - 1);   // every frame but the one that settles it
+            CHECK(sent_more == 0);
+            CHECK(sent_once > out_of_view_count / 2);
+        } else {
+            CHECK(held_frames == 0);
+            CHECK(sent_more > out_of_view_count / 2);   // each bounce sent them again
+        }
+    }
+}
+
 TEST_CASE("garbage, truncated and huge messages leave the server serving others", "[server][bad-input]") {
     ServerFixture f;
     WsTestClient good(f.server->port(), f.pump());

@@ -31,6 +31,15 @@ struct ServerRefine {
 void add_server_refine_options(ArgParser& args);
 ServerRefine server_refine_from_args(const ArgParser& args);
 
+// --hold-out-of-view on|off: what a server streams while a light change
+// settles (RenderServerOptions::hold_out_of_view).
+void add_hold_out_of_view_option(ArgParser& args);
+bool hold_out_of_view_from_args(const ArgParser& args);
+
+// --quantizer steady|adaptive: CodecOptions::steady_quantizer.
+void add_quantizer_option(ArgParser& args);
+bool steady_quantizer_from_args(const ArgParser& args);
+
 // The converged reference the benchmarks measure against (--spp,
 // --target-rel-se, --max-spp, --max-bounces, --reference-cache,
 // --no-reference-cache): bench sweep and bench refine, same flags, same cache keys.

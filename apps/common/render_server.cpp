@@ -100,6 +100,7 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
     codec_string_ = encoder->codec_string();
     if (!options_.per_client_specular) shared_encoder_ = std::move(encoder);
     packer_ = std::make_unique<GpuFramePacker>(options_.bake.lightmap);
+    if (options_.hold_out_of_view) streamed_ = std::make_unique<StreamedLightmap>(options_.bake.lightmap, directional());
     if (!options_.listen) return;
 
     if (options_.network.shader_root.empty()) options_.network.shader_root = shader_dir();
@@ -285,6 +286,10 @@ void RenderServer::frame() {
     // the frame runs (a light change's frame is the longest).
     const bool relit = plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full;
     if (refiner_ && relit) refiner_->reset(lights_);
+    // What the clients have now stays what they get out of view until the light settles.
+    if (streamed_ && plan.strategy == Strategy::LightChange)
+        streamed_->hold(published_lightmap(), directional() ? published_direction() : 0);
+    if (streamed_ && plan.strategy == Strategy::Full) streamed_->release();
     last_ = baker_->run_frame(plan, cameras, shared_specular);
     ++frames_computed_;
     marked_texels_total_ += last_.marked;
@@ -327,6 +332,28 @@ void RenderServer::frame() {
             log_debug("refinement: published the cpu engine's sums in ", resolve_ms, " ms");
         }
     }
+    // What the clients get changed: with the hold on, only if a texel in view
+    // changed, or the hold ends (the settled lightmap goes out).
+    bool changed = last_.marked > 0 || refined;
+    if (streamed_ && streamed_->holding()) {
+        if (scheduler_.filling()) {
+            StageTimer timer;
+            const std::size_t in_view_changed =
+                streamed_->follow_in_view(baker_->tsg(), baker_->buried(), baker_->marker().in_view(), published_lightmap(),
+                                          directional() ? published_direction() : 0, options_.bake.dilate, &timer);
+            // Per-client streams' own A follows their cameras, held or not.
+            changed = in_view_changed > 0 || (options_.per_client_specular && last_.marked_specular > 0);
+            for (const auto& [name, t] : timer.totals()) {
+                StageTime& st = last_.stages[name];
+                st.cpu_ms += t.cpu_ms;
+                st.gpu_ms += t.gpu_ms;
+                st.runs += t.runs;
+            }
+        } else {
+            streamed_->release();   // settled: this frame sends all of it
+            changed = true;
+        }
+    }
     const bool measure_publish = (refined && last_.marked == 0) || published_background;
     const auto note_publish = [&](double ms) { publish_ms_ = publish_ms_ <= 0.0 ? ms : 0.8 * publish_ms_ + 0.2 * ms; };
     if (!net_ || net_->client_count() == 0) {
@@ -335,7 +362,6 @@ void RenderServer::frame() {
         if (published_background) note_publish(resolve_ms);
         return;
     }
-    const bool changed = last_.marked > 0 || refined;
     const auto publish_start = std::chrono::steady_clock::now();
     if (options_.per_client_specular) send_per_client_frames(changed);
     else send_shared_frame(changed);
@@ -451,7 +477,7 @@ void RenderServer::send_per_client_frames(bool changed) {
         try {
             StageScope scope(&timer, "encode");
             // The shared RGB and its own A, packed on the GPU.
-            au = c.encoder->encode_packed(packer_->pack(published_lightmap(), c.specular.id(), 0, c.encoder->curve(),
+            au = c.encoder->encode_packed(packer_->pack(streamed_lightmap(), c.specular.id(), 0, c.encoder->curve(),
                                                         FrameLayout::RgbLeftAlphaRight),
                                           need_key, &is_key);
         } catch (const std::exception& e) {
@@ -489,8 +515,8 @@ void RenderServer::send_shared_frame(bool changed) {
     bool is_key = false;
     std::vector<std::uint8_t> au;
     try {
-        au = shared_encoder_->encode_packed(packer_->pack(published_lightmap(), published_lightmap(),
-                                                          directional() ? published_direction() : 0,
+        au = shared_encoder_->encode_packed(packer_->pack(streamed_lightmap(), streamed_lightmap(),
+                                                          directional() ? streamed_direction() : 0,
                                                           shared_encoder_->curve(), shared_encoder_->layout()),
                                             need_key, &is_key);
         encoder_failures_ = 0;
@@ -562,9 +588,10 @@ void RenderServer::step(int timeout_ms) {
 }
 
 FloatImage RenderServer::client_lightmap(int client) const {
+    const FloatImage streamed = baker_->read_texture(streamed_lightmap());
     auto it = clients_.find(client);
-    if (it == clients_.end() || !options_.per_client_specular) return lightmap();
-    return with_alpha_of(lightmap(), baker_->read_texture(it->second.specular.id()));
+    if (it == clients_.end() || !options_.per_client_specular) return streamed;
+    return with_alpha_of(streamed, baker_->read_texture(it->second.specular.id()));
 }
 
 std::vector<int> RenderServer::client_ids() const {
@@ -609,6 +636,7 @@ std::string RenderServer::status_json() const {
                           {"specular", to_string(options_.bake.specular)},
                           {"strategy", to_string(last_.strategy)},
                           {"marked_texels", last_.marked},
+                          {"holding_out_of_view", holding_out_of_view()},
                           {"stages", stages},
                           {"frame_ms", recent_frame_ms_.empty() ? 0.0 : recent_frame_ms_.back()},
                           {"frame_ms_max64", recent_frame_ms_.empty() ? 0.0

@@ -11,6 +11,9 @@
 // (bake.specular = Directional) nothing depends on the eye: one stream for
 // every client (layout directional_l1), marking the union of their views, and
 // a frame where only cameras moved computes only newly visible stale texels.
+// While a light change settles (its fill and fed-back bounces), clients get
+// the texels in view as they are computed and the rest once, settled
+// (hold_out_of_view, gi/streamed_lightmap.h).
 //
 // The studio runs the same loop in process with listen = false (no network)
 // or true (--serve), feeding its own view through set_local_camera().
@@ -22,6 +25,7 @@
 #include "gi/dead_reckoning.h"
 #include "gi/lightmap_baker.h"
 #include "gi/lightmap_refiner.h"
+#include "gi/streamed_lightmap.h"
 #include "gi/update_scheduler.h"
 #include "streaming/gpu_frame_packer.h"
 #include "streaming/lightmap_codec.h"
@@ -50,6 +54,9 @@ struct RenderServerOptions {
     ToneCurve curve;
     bool fit_curve = true;          // fit `curve` to the first lightmap (fit_tone_curve)
     bool per_client_specular = true;   // each client's stream has A for its own view (View specular only)
+    // While a light change settles, send texels no camera sees once, when it
+    // is done, instead of once per bounce (gi/streamed_lightmap.h).
+    bool hold_out_of_view = true;
     std::string token;              // light edits need it; empty: edits refused
     int max_errors = 10;            // bad messages tolerated per client before a 1008 close
     // Per client: messages of any kind, and light edits, per second (bursts of
@@ -123,6 +130,16 @@ public:
     GLuint published_direction() const {
         return refiner_ && refiner_->direction_output() ? refiner_->direction_output() : baker_->direction();
     }
+    // What the encoders take: the published textures, or while a light change
+    // settles, the texels in view of them and what clients had elsewhere.
+    GLuint streamed_lightmap() const { return streamed_ && streamed_->holding() ? streamed_->lightmap() : published_lightmap(); }
+    GLuint streamed_direction() const {
+        return streamed_ && streamed_->holding() ? streamed_->direction() : published_direction();
+    }
+    // Whether a light change is still settling (its fill and fed-back bounces).
+    bool baker_filling() const { return scheduler_.filling(); }
+    // Whether the stream holds out-of-view texels back now (a light change is settling).
+    bool holding_out_of_view() const { return streamed_ && streamed_->holding(); }
     const LightmapRefiner* refiner() const { return refiner_.get(); }
     LightmapRefiner* refiner() { return refiner_.get(); }
     const RefineStats& last_refine() const { return last_refine_; }
@@ -184,6 +201,7 @@ private:
     UpdateScheduler scheduler_;
     std::unique_ptr<LightmapEncoder> shared_encoder_;   // broadcast mode only
     std::unique_ptr<GpuFramePacker> packer_;            // every encoder's frames
+    std::unique_ptr<StreamedLightmap> streamed_;        // hold_out_of_view
     std::string codec_string_;
     std::unique_ptr<StreamServer> net_;
     std::map<int, ClientState> clients_;

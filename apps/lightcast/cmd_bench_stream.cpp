@@ -48,6 +48,9 @@ struct StreamRun {
     std::uint64_t camera_phase_bytes = 0;  // after it, before the light change (only cameras move)
     double camera_phase_s = 0.0;
     std::vector<double> frame_ms;
+    std::vector<std::uint64_t> frame_bytes;   // what client 0 received after each server frame
+    std::vector<std::string> frame_strategy;  // what the server's frame computed
+    std::vector<std::size_t> frame_marked;    // texels it computed
     int frames_received = 0;
 };
 
@@ -71,6 +74,7 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
                         if (run.frames_received == 0) run.first_frame_bytes = m->data.size();
                         else if (!lights_changed) run.camera_phase_bytes += m->data.size();
                         run.bytes += m->data.size();
+                        if (!run.frame_bytes.empty()) run.frame_bytes.back() += m->data.size();
                         ++run.frames_received;
                     }
                     if (i == 0) wait_ms = 0;
@@ -95,6 +99,9 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
         for (int i = 0; i < 5; ++i) pump();   // let the server read them
         const auto start = std::chrono::steady_clock::now();
         server.frame();
+        run.frame_bytes.push_back(0);
+        run.frame_strategy.push_back(to_string(server.last_frame().strategy));
+        run.frame_marked.push_back(server.last_frame().marked);
         run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
         drain(200);
     }
@@ -123,6 +130,8 @@ int run_bench_stream(int argc, char** argv) {
     add_gl_option(args);
     add_camera_options(args);
     add_gi_options(args);
+    add_hold_out_of_view_option(args);
+    add_quantizer_option(args);
     args.option("--move-frames", "N", "frames of camera motion", "60")
         .option("--idle-frames", "N", "frames of stillness after the light change", "20")
         .option("--fill-rows", "N", "fill budget: lightmap rows per frame", "64")
@@ -141,6 +150,8 @@ int run_bench_stream(int argc, char** argv) {
     o.bake = bake_options_from_args(args);
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     o.codec.crf = parse_float("--crf", args.require("--crf"));
+    o.codec.steady_quantizer = steady_quantizer_from_args(args);
+    o.hold_out_of_view = hold_out_of_view_from_args(args);
     const int move = parse_int("--move-frames", args.require("--move-frames"), 2, 100000);
     const int idle = parse_int("--idle-frames", args.require("--idle-frames"), 1, 100000);
     const auto [cw, ch] = parse_size("--client-size", args.require("--client-size"));
@@ -172,6 +183,8 @@ int run_bench_stream(int argc, char** argv) {
     results["frames"] = script.frame_count();
     results["fps"] = script.fps;
     results["crf"] = o.codec.crf;
+    results["quantizer"] = o.codec.steady_quantizer ? "steady" : "adaptive";
+    results["hold_out_of_view"] = o.hold_out_of_view;
 
     // Server time with 1, 8, 32 clients, per stream mode; the bitrate from the first run.
     std::vector<std::string> modes;
@@ -200,6 +213,12 @@ int run_bench_stream(int argc, char** argv) {
                                                 {"frames_received_by_client_0", run.frames_received},
                                                 {"bytes_received_by_client_0", run.bytes}};
             if (!stream_of_mode.contains(mode)) {
+                // Where the bytes come from: client 0's bytes after each server frame.
+                std::ofstream csv(out / ("frames_" + mode + ".csv"));
+                csv << "frame,strategy,marked,bytes_to_client_0,server_ms\n";
+                for (std::size_t f = 0; f < run.frame_bytes.size(); ++f)
+                    csv << f << ',' << run.frame_strategy[f] << ',' << run.frame_marked[f] << ',' << run.frame_bytes[f] << ','
+                        << run.frame_ms[f] << '\n';
                 // Client 0's stream in this mode's first run: whole walkthrough,
                 // without its first key frame, and while only cameras moved.
                 stream_of_mode[mode] = {
@@ -225,9 +244,12 @@ int run_bench_stream(int argc, char** argv) {
     baker->bake();
     LightmapGi gi(baker->lightmap());
     renderer.set_gi(&gi);
-    CodecOptions pixel_codec = o.codec;
-    FrameEncoder encoder(cw, ch, pixel_codec);
-    std::uint64_t pixel_bytes = 0, pixel_first_bytes = 0;
+    // The pixel stream at its cheaper of the two quantizer models (the
+    // lightmap's own, and x264's defaults for pictures): both are reported.
+    CodecOptions pixel_codec = o.codec, pixel_codec_other = o.codec;
+    pixel_codec_other.steady_quantizer = !o.codec.steady_quantizer;
+    FrameEncoder encoder(cw, ch, pixel_codec), encoder_other(cw, ch, pixel_codec_other);
+    std::uint64_t pixel_bytes = 0, pixel_first_bytes = 0, other_bytes = 0, other_first_bytes = 0;
     std::size_t next_event = 0;
     for (int f = 0; f < script.frame_count(); ++f) {
         const double t = f / script.fps;
@@ -244,9 +266,23 @@ int run_bench_stream(int argc, char** argv) {
             baker->bake();
         }
         const FloatImage frame = renderer.render(camera_of_pose(script.pose_at(t), scene), cw, ch);
-        const std::size_t size = encoder.encode(to_display(frame), f == 0).size();
-        if (f == 0) pixel_first_bytes = size;
+        const ByteImage display = to_display(frame);
+        const std::size_t size = encoder.encode(display, f == 0).size(), other = encoder_other.encode(display, f == 0).size();
+        if (f == 0) pixel_first_bytes = size, other_first_bytes = other;
         pixel_bytes += size;
+        other_bytes += other;
+    }
+    const auto kbps = [&](std::uint64_t bytes) { return bytes * 8.0 / 1000.0 / seconds; };
+    const char* model = o.codec.steady_quantizer ? "steady" : "adaptive";
+    const char* other_model = o.codec.steady_quantizer ? "adaptive" : "steady";
+    results["pixel_stream_by_quantizer"] = {
+        {model, {{"kbps", kbps(pixel_bytes)}, {"steady_kbps", kbps(pixel_bytes - pixel_first_bytes)}}},
+        {other_model, {{"kbps", kbps(other_bytes)}, {"steady_kbps", kbps(other_bytes - other_first_bytes)}}}};
+    std::printf("pixel stream: %s quantizer %.0f kbit/s, %s %.0f kbit/s; the cheaper is the baseline\n", model,
+                kbps(pixel_bytes), other_model, kbps(other_bytes));
+    if (other_bytes < pixel_bytes) {
+        pixel_bytes = other_bytes;
+        pixel_first_bytes = other_first_bytes;
     }
     const double pixel_kbps = pixel_bytes * 8.0 / 1000.0 / seconds;
     results["lightmap_stream_kbps"] = lightmap_kbps;
