@@ -123,6 +123,8 @@ cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
 cli_test(bench.stream ok "lightmap stream .* kbit/s.*server time per frame with 2 client"
          ${LC} bench stream --lightmap 64 --voxels 32 --move-frames 4 --idle-frames 2 --clients 1,2
          --client-size 96x54 --out ${CLI_OUT}/bench-stream)
+cli_test(error.hold-out-of-view fail "--hold-out-of-view must be on or off" ${LC} serve --hold-out-of-view maybe)
+cli_test(error.quantizer fail "--quantizer must be steady or adaptive" ${LC} bench stream --quantizer fixed --out ${CLI_OUT}/x)
 cli_test(error.bad-session fail "session_missing.json: cannot read"
          ${LC} session --script ${CLI_OUT}/session_missing.json --out ${CLI_OUT}/x)
 # Reliability (docs/reliability.md): a short soak of a real server under

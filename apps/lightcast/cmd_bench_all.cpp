@@ -215,7 +215,7 @@ int run_bench_all(int argc, char** argv) {
                     add({"--lightmap", lm, "--voxels", "32", "--move-frames", "4", "--idle-frames", "2", "--clients",
                          "1", "--client-size", "96x54"});
                 else
-                    add({"--lightmap", lm, "--move-frames", "40", "--idle-frames", "20", "--clients", "1,8",
+                    add({"--lightmap", lm, "--move-frames", "40", "--idle-frames", "30", "--clients", "1,8",
                          "--client-size", "1920x1080"});
             }
             std::filesystem::create_directories(dir);

@@ -52,6 +52,7 @@ struct StreamRun {
     std::vector<std::string> frame_strategy;  // what the server's frame computed
     std::vector<std::size_t> frame_marked;    // texels it computed
     int frames_received = 0;
+    bool settled = false;   // the light change's fill and bounces were done by the last frame
 };
 
 StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderServerOptions o, int clients) {
@@ -106,6 +107,10 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
         drain(200);
     }
     drain(500);
+    run.settled = !server.baker_filling();
+    if (!run.settled)
+        log_warn("bench stream: the walkthrough ended before the light change settled (its fill and bounces): what "
+                 "is left would be sent later; raise --idle-frames");
     server.shutdown();
     return run;
 }
@@ -133,7 +138,8 @@ int run_bench_stream(int argc, char** argv) {
     add_hold_out_of_view_option(args);
     add_quantizer_option(args);
     args.option("--move-frames", "N", "frames of camera motion", "60")
-        .option("--idle-frames", "N", "frames of stillness after the light change", "20")
+        .option("--idle-frames", "N", "frames of stillness after the light change (enough for it to settle: its\n"
+                "fill and bounces take (bounces) x (lightmap / fill-rows) + 1 frames; a warning says if not)", "30")
         .option("--fill-rows", "N", "fill budget: lightmap rows per frame", "64")
         .option("--crf", "Q", "x264 constant quality for both streams", "18")
         .option("--client-size", "WxH", "pixel-streaming frame size", "1920x1080")
@@ -211,6 +217,7 @@ int run_bench_stream(int argc, char** argv) {
             const double mean = std::accumulate(run.frame_ms.begin(), run.frame_ms.end(), 0.0) / run.frame_ms.size();
             by_mode[mode][std::to_string(n)] = {{"mean_frame_ms", mean}, {"p95_frame_ms", percentile(run.frame_ms, 0.95)},
                                                 {"frames_received_by_client_0", run.frames_received},
+                                                {"settled", run.settled},
                                                 {"bytes_received_by_client_0", run.bytes}};
             if (!stream_of_mode.contains(mode)) {
                 // Where the bytes come from: client 0's bytes after each server frame.
