@@ -116,37 +116,33 @@ void add_server_refine_options(ArgParser& args) {
     add_refine_options(args);
 }
 
-void add_hold_out_of_view_option(ArgParser& args) {
+namespace {
+// A flag with two values: whether it has `yes`.
+bool either(const ArgParser& args, const char* flag, const char* yes, const char* no) {
+    const std::string v = args.require(flag);
+    if (v != yes && v != no) throw UsageError(std::string(flag) + " must be " + yes + " or " + no);
+    return v == yes;
+}
+}  // namespace
+
+void add_stream_options(ArgParser& args) {
     args.option("--hold-out-of-view", "on|off",
                 "while a light change settles (the fill and its fed-back bounces), stream the texels in view\n"
                 "as they are computed and the rest once, settled, in one frame; off: every texel each time it\n"
-                "changes (docs/server.md)", "on");
-}
-
-bool hold_out_of_view_from_args(const ArgParser& args) {
-    const std::string on = args.require("--hold-out-of-view");
-    if (on != "on" && on != "off") throw UsageError("--hold-out-of-view must be on or off");
-    return on == "on";
-}
-
-void add_quantizer_option(ArgParser& args) {
-    args.option("--quantizer", "steady|adaptive",
+                "changes (docs/server.md)", "on")
+        .option("--quantizer", "steady|adaptive",
                 "with --crf: steady = every frame at one quantizer (x264 qcomp 1, no adaptive quantization), so\n"
                 "a frame that changes little costs little; adaptive = x264's defaults for pictures, which\n"
                 "spend the frames after a large change refining it (docs/codec.md)", "steady");
 }
 
-bool steady_quantizer_from_args(const ArgParser& args) {
-    const std::string q = args.require("--quantizer");
-    if (q != "steady" && q != "adaptive") throw UsageError("--quantizer must be steady or adaptive");
-    return q == "steady";
+StreamChoices stream_choices_from_args(const ArgParser& args) {
+    return {either(args, "--hold-out-of-view", "on", "off"), either(args, "--quantizer", "steady", "adaptive")};
 }
 
 ServerRefine server_refine_from_args(const ArgParser& args) {
     ServerRefine r;
-    const std::string on = args.require("--refine");
-    if (on != "on" && on != "off") throw UsageError("--refine must be on or off");
-    r.on = on == "on";
+    r.on = either(args, "--refine", "on", "off");
     r.budget_ms = parse_float("--refine-ms", args.require("--refine-ms"));
     if (!(r.budget_ms > 0.0 && r.budget_ms <= 10000.0)) throw UsageError("--refine-ms must be in (0, 10000]");
     r.options = refine_options_from_args(args);

@@ -31,14 +31,15 @@ struct ServerRefine {
 void add_server_refine_options(ArgParser& args);
 ServerRefine server_refine_from_args(const ArgParser& args);
 
-// --hold-out-of-view on|off: what a server streams while a light change
-// settles (RenderServerOptions::hold_out_of_view).
-void add_hold_out_of_view_option(ArgParser& args);
-bool hold_out_of_view_from_args(const ArgParser& args);
-
-// --quantizer steady|adaptive: CodecOptions::steady_quantizer.
-void add_quantizer_option(ArgParser& args);
-bool steady_quantizer_from_args(const ArgParser& args);
+// What a server streams: --hold-out-of-view on|off (RenderServerOptions::
+// hold_out_of_view: while a light change settles) and --quantizer
+// steady|adaptive (CodecOptions::steady_quantizer).
+struct StreamChoices {
+    bool hold_out_of_view = true;
+    bool steady_quantizer = true;
+};
+void add_stream_options(ArgParser& args);
+StreamChoices stream_choices_from_args(const ArgParser& args);
 
 // The converged reference the benchmarks measure against (--spp,
 // --target-rel-se, --max-spp, --max-bounces, --reference-cache,

@@ -282,14 +282,14 @@ void RenderServer::frame() {
     // only needed by a local viewer (the studio).
     const bool shared_specular = !options_.per_client_specular || !local_.empty();
     const auto frame_start = std::chrono::steady_clock::now();
-    // Before the cone tracing: the CPU engine starts on the new lights while
-    // the frame runs (a light change's frame is the longest).
-    const bool relit = plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full;
-    if (refiner_ && relit) refiner_->reset(lights_);
     // What the clients have now stays what they get out of view until the light settles.
     if (streamed_ && plan.strategy == Strategy::LightChange)
         streamed_->hold(published_lightmap(), directional() ? published_direction() : 0);
     if (streamed_ && plan.strategy == Strategy::Full) streamed_->release();
+    // Before the cone tracing: the CPU engine starts on the new lights while
+    // the frame runs (a light change's frame is the longest).
+    const bool relit = plan.strategy == Strategy::LightChange || plan.strategy == Strategy::Full;
+    if (refiner_ && relit) refiner_->reset(lights_);
     last_ = baker_->run_frame(plan, cameras, shared_specular);
     ++frames_computed_;
     marked_texels_total_ += last_.marked;

@@ -135,8 +135,7 @@ int run_bench_stream(int argc, char** argv) {
     add_gl_option(args);
     add_camera_options(args);
     add_gi_options(args);
-    add_hold_out_of_view_option(args);
-    add_quantizer_option(args);
+    add_stream_options(args);
     args.option("--move-frames", "N", "frames of camera motion", "60")
         .option("--idle-frames", "N", "frames of stillness after the light change (enough for it to settle: its\n"
                 "fill and bounces take (bounces) x (lightmap / fill-rows) + 1 frames; a warning says if not)", "30")
@@ -156,8 +155,9 @@ int run_bench_stream(int argc, char** argv) {
     o.bake = bake_options_from_args(args);
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     o.codec.crf = parse_float("--crf", args.require("--crf"));
-    o.codec.steady_quantizer = steady_quantizer_from_args(args);
-    o.hold_out_of_view = hold_out_of_view_from_args(args);
+    const StreamChoices stream = stream_choices_from_args(args);
+    o.codec.steady_quantizer = stream.steady_quantizer;
+    o.hold_out_of_view = stream.hold_out_of_view;
     const int move = parse_int("--move-frames", args.require("--move-frames"), 2, 100000);
     const int idle = parse_int("--idle-frames", args.require("--idle-frames"), 1, 100000);
     const auto [cw, ch] = parse_size("--client-size", args.require("--client-size"));

@@ -34,8 +34,7 @@ int run_serve(int argc, char** argv) {
     add_gl_option(args);
     add_gi_options(args);
     add_server_refine_options(args);
-    add_hold_out_of_view_option(args);
-    add_quantizer_option(args);
+    add_stream_options(args);
     args.option("--bind", "ADDR", "address to listen on", "127.0.0.1")
         .option("--port", "P", "port (0: any free port)", "8080")
         .option("--fps", "F", "server frames per second", "30")
@@ -71,7 +70,9 @@ int run_serve(int argc, char** argv) {
     o.codec.fps = static_cast<int>(std::lround(o.fps));
     if (auto b = args.get("--bitrate")) o.codec.bitrate_kbps = parse_int("--bitrate", *b, 10, 1000000);
     o.codec.crf = parse_float("--crf", args.require("--crf"));
-    o.codec.steady_quantizer = steady_quantizer_from_args(args);
+    const StreamChoices stream = stream_choices_from_args(args);
+    o.codec.steady_quantizer = stream.steady_quantizer;
+    o.hold_out_of_view = stream.hold_out_of_view;
     o.token = args.get_or("--token", "");
     o.per_client_specular = !args.has("--shared-stream");
     if (auto tone = args.get("--tone")) {
@@ -87,7 +88,6 @@ int run_serve(int argc, char** argv) {
     o.refine_ms = refine.budget_ms;
     o.refine_options = refine.options;
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
-    o.hold_out_of_view = hold_out_of_view_from_args(args);
     o.network.bind = args.require("--bind");
     o.network.port = parse_int("--port", args.require("--port"), 0, 65535);
     o.network.max_clients = parse_int("--max-clients", args.require("--max-clients"), 1, 10000);
