@@ -225,6 +225,34 @@ TEST_CASE("camera messages make frames follow", "[server]") {
     CHECK(frame->first.marked_texels > 0);
 }
 
+TEST_CASE("a client re-sending an unchanged pose moves nothing: no marking, no frame", "[server]") {
+    // Some clients send their pose every frame, moving or not. Only a change
+    // of the views to mark is a camera move (view mode: a specular re-trace
+    // of everything in view and a frame).
+    ServerFixture f;
+    WsTestClient c(f.server->port(), f.pump());
+    expect_hello(c, f);
+    const glm::vec3 eye{-0.3f, 1.0f, 3.5f};
+    c.send_text(camera_json(0.1, eye));
+    while (next_frame(c, f, nullptr, 600)) {}   // the key frame and the first view's specular part
+    const std::uint64_t encoded = f.server->frames_encoded();
+    int moved = 0;
+    for (int i = 0; i < 8; ++i) {
+        c.send_text(camera_json(0.2 + 0.1 * i, eye));
+        for (int k = 0; k < 5; ++k) f.server->service(10);   // the server reads it
+        f.server->frame();
+        moved += f.server->last_frame().strategy != Strategy::Idle;
+    }
+    CHECK(moved == 0);
+    CHECK(f.server->frames_encoded() == encoded);
+    c.send_text(camera_json(1.1, eye + glm::vec3(0.2f, 0.0f, 0.0f)));   // now it moves
+    for (int k = 0; k < 5; ++k) f.server->service(10);
+    f.server->frame();
+    CHECK(f.server->last_frame().strategy == Strategy::CameraOnly);
+    CHECK(f.server->last_frame().marked > 0);
+    CHECK(f.server->frames_encoded() > encoded);
+}
+
 TEST_CASE("light edits need the token and then change the lightmap", "[server]") {
     ServerFixture f("open-sesame");
     WsTestClient c(f.server->port(), f.pump());

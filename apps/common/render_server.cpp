@@ -11,6 +11,22 @@
 namespace lc {
 namespace {
 
+// Whether two marking camera sets see the same: a client that sends its
+// pose again without moving (or whose predictions settle to it, up to float
+// rounding) moves nothing. Within 1e-5 of the scene radius and about 0.2
+// degrees: far below what marking's depth test or a specular cone resolves.
+bool same_views(const std::vector<CameraPose>& a, const std::vector<CameraPose>& b, float scene_radius) {
+    if (a.size() != b.size()) return false;
+    const float position_tolerance = 1e-5f * std::max(scene_radius, 1e-6f);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const double turn = 1.0 - std::abs(glm::dot(glm::dquat(a[i].orientation), glm::dquat(b[i].orientation)));
+        if (glm::distance(a[i].position, b[i].position) > position_tolerance || turn > 1e-6 ||
+            std::abs(a[i].yfov - b[i].yfov) > 1e-6f || std::abs(a[i].aspect - b[i].aspect) > 1e-6f * a[i].aspect)
+            return false;
+    }
+    return true;
+}
+
 Light light_from(const proto::LightAdd& add) {
     Light l;
     l.type = add.kind == proto::LightKind::Directional ? LightType::Directional
@@ -72,6 +88,7 @@ RenderServer::RenderServer(const Scene& scene, RenderServerOptions options)
       options_(std::move(options)),
       gpu_(scene),
       current_lights_(scene.lights),
+      scene_radius_(scene.bounds().radius()),
       scheduler_({options_.bake.lightmap, options_.fill_rows_per_frame, options_.bake.bounces - 1,
                   options_.bake.specular == SpecularMode::View}) {
     // Directional specular needs no eye: one stream serves every viewer.
@@ -274,10 +291,12 @@ void RenderServer::frame() {
     if (lights_changed_) lights_.update(gpu_, current_lights_);
     const std::vector<CameraPose> cameras = marking_cameras();
     FrameEvents events;
-    events.camera_moved = camera_moved_ && !cameras.empty();
+    // A camera message moves something only if the views to mark differ from the last marked.
+    events.camera_moved = camera_moved_ && !cameras.empty() && !same_views(cameras, last_marked_cameras_, scene_radius_);
     events.lights_changed = lights_changed_;
     camera_moved_ = lights_changed_ = false;
     const FramePlan plan = scheduler_.plan(events);
+    if (plan.mark_visible) last_marked_cameras_ = cameras;
     // Per-client streams trace A per client; the shared lightmap's A is then
     // only needed by a local viewer (the studio).
     const bool shared_specular = !options_.per_client_specular || !local_.empty();

@@ -191,6 +191,7 @@ private:
     GpuScene gpu_;
     LightSet lights_;
     std::vector<Light> current_lights_;
+    float scene_radius_ = 1.0f;   // what "the same view" is measured against
     std::unique_ptr<LightmapBaker> baker_;
     std::unique_ptr<LightmapRefiner> refiner_;
     RefineStats last_refine_;
@@ -207,6 +208,7 @@ private:
     std::map<int, ClientState> clients_;
     DeadReckoning local_;
     bool camera_moved_ = false, lights_changed_ = false;
+    std::vector<CameraPose> last_marked_cameras_;   // what the last marking with cameras used
     int newest_client_ = 0;            // whose view the shared A follows (the latest camera)
     std::uint32_t frame_number_ = 0;
     std::uint64_t frames_encoded_ = 0, frames_computed_ = 0;
