@@ -19,6 +19,14 @@ struct StageTime {
     double cpu_ms = 0.0;
     double gpu_ms = 0.0;
     int runs = 0;
+
+    // Another timer's totals for the same stage, folded in.
+    StageTime& operator+=(const StageTime& t) {
+        cpu_ms += t.cpu_ms;
+        gpu_ms += t.gpu_ms;
+        runs += t.runs;
+        return *this;
+    }
 };
 
 class StageTimer {

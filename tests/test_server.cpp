@@ -523,7 +523,7 @@ TEST_CASE("while a light change settles, texels in view stream at once and the r
             CHECK(in_view_behind == 0);      // what the camera sees is sent as computed, every frame
             CHECK(out_of_view_moved == 0);   // while holding, the rest is what the client had
             last_sent = sent;
-        } while (f.server->baker_filling() && frames < 200);
+        } while (f.server->light_settling() && frames < 200);
         REQUIRE(frames < 200);
         CHECK_FALSE(f.server->holding_out_of_view());
         const FloatImage settled = f.server->lightmap(), sent = f.server->client_lightmap(id);

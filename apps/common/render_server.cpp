@@ -335,10 +335,7 @@ void RenderServer::frame() {
         }
         refined = last_resolved_ > 0;
         for (const auto& [name, t] : timer.totals()) {
-            StageTime& st = last_.stages[name == "dilate" ? "refine_dilate" : name];
-            st.cpu_ms += t.cpu_ms;
-            st.gpu_ms += t.gpu_ms;
-            st.runs += t.runs;
+            last_.stages[name == "dilate" ? "refine_dilate" : name] += t;
             if (name == "refine_pool" || name == "refine_resolve" || name == "dilate") resolve_ms += t.cpu_ms;
         }
         if (background && budget > 0.0) {
@@ -354,20 +351,15 @@ void RenderServer::frame() {
     // What the clients get changed: with the hold on, only if a texel in view
     // changed, or the hold ends (the settled lightmap goes out).
     bool changed = last_.marked > 0 || refined;
-    if (streamed_ && streamed_->holding()) {
-        if (scheduler_.filling()) {
+    if (holding_out_of_view()) {
+        if (light_settling()) {
             StageTimer timer;
             const std::size_t in_view_changed =
                 streamed_->follow_in_view(baker_->tsg(), baker_->buried(), baker_->marker().in_view(), published_lightmap(),
                                           directional() ? published_direction() : 0, options_.bake.dilate, &timer);
             // Per-client streams' own A follows their cameras, held or not.
             changed = in_view_changed > 0 || (options_.per_client_specular && last_.marked_specular > 0);
-            for (const auto& [name, t] : timer.totals()) {
-                StageTime& st = last_.stages[name];
-                st.cpu_ms += t.cpu_ms;
-                st.gpu_ms += t.gpu_ms;
-                st.runs += t.runs;
-            }
+            for (const auto& [name, t] : timer.totals()) last_.stages[name] += t;
         } else {
             streamed_->release();   // settled: this frame sends all of it
             changed = true;
@@ -520,12 +512,7 @@ void RenderServer::send_per_client_frames(bool changed) {
             --c.frame_number;   // not sent: the next one keeps the numbering gap-free
         }
     }
-    for (const auto& [name, t] : timer.totals()) {
-        StageTime& s = last_.stages[name == "specular" ? "specular_clients" : name];
-        s.cpu_ms += t.cpu_ms;
-        s.gpu_ms += t.gpu_ms;
-        s.runs += t.runs;
-    }
+    for (const auto& [name, t] : timer.totals()) last_.stages[name == "specular" ? "specular_clients" : name] += t;
 }
 
 void RenderServer::send_shared_frame(bool changed) {

@@ -132,12 +132,10 @@ public:
     }
     // What the encoders take: the published textures, or while a light change
     // settles, the texels in view of them and what clients had elsewhere.
-    GLuint streamed_lightmap() const { return streamed_ && streamed_->holding() ? streamed_->lightmap() : published_lightmap(); }
-    GLuint streamed_direction() const {
-        return streamed_ && streamed_->holding() ? streamed_->direction() : published_direction();
-    }
+    GLuint streamed_lightmap() const { return holding_out_of_view() ? streamed_->lightmap() : published_lightmap(); }
+    GLuint streamed_direction() const { return holding_out_of_view() ? streamed_->direction() : published_direction(); }
     // Whether a light change is still settling (its fill and fed-back bounces).
-    bool baker_filling() const { return scheduler_.filling(); }
+    bool light_settling() const { return scheduler_.filling(); }
     // Whether the stream holds out-of-view texels back now (a light change is settling).
     bool holding_out_of_view() const { return streamed_ && streamed_->holding(); }
     const LightmapRefiner* refiner() const { return refiner_.get(); }

@@ -322,12 +322,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
             glClearNamedFramebufferfv(fbo.id(), GL_DEPTH, 0, &one);
             renderer.draw(camera_of_pose(pose, scene), float(options.client_width) / options.client_height);
         }
-        for (const auto& [name, s] : timer.totals()) {
-            StageTime& t2 = row.stages[name];
-            t2.cpu_ms += s.cpu_ms;
-            t2.gpu_ms += s.gpu_ms;
-            t2.runs += s.runs;
-        }
+        for (const auto& [name, s] : timer.totals()) row.stages[name] += s;
         if (dumps.count(f) && !options.dump_dir.empty())
             write_image(options.dump_dir / cat("lightmap_", f, ".exr"), baker.read_lightmap());
         result.rows.push_back(std::move(row));

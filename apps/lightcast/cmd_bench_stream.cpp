@@ -107,7 +107,7 @@ StreamRun run_clients(const Scene& scene, const SessionScript& script, RenderSer
         drain(200);
     }
     drain(500);
-    run.settled = !server.baker_filling();
+    run.settled = !server.light_settling();
     if (!run.settled)
         log_warn("bench stream: the walkthrough ended before the light change settled (its fill and bounces): what "
                  "is left would be sent later; raise --idle-frames");
