@@ -65,6 +65,7 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     program.set("u_voxel_size", grid.voxel_size());
     program.set("u_max_lod", static_cast<float>(grid.levels() - 1));
     program.set("u_step", options.step);
+    program.set("u_skip_empty", options.skip_empty ? 1 : 0);
     program.set("u_normal_offset", options.normal_offset);
     const std::vector<glm::vec4> cones = diffuse_cone_set(options.diffuse_cones);
     program.set("u_cone_count", static_cast<int>(cones.size()));
@@ -75,6 +76,7 @@ void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const Cone
     glBindTextureUnit(4, radiance.base);
     glBindTextureUnit(22, radiance.base_back);
     glBindTextureUnit(23, radiance.side_axis);
+    glBindTextureUnit(19, radiance.occupancy);
     for (int axis = 0; axis < 3; ++axis) glBindTextureUnit(14 + axis, radiance.aniso_pairs[axis]);
     program.set("u_aniso_half", radiance.layout.half);
     program.set("u_aniso_gap", radiance.layout.gap);

@@ -21,6 +21,9 @@ struct ConeOptions {
     float aperture_deg = 0.0f;    // full diffuse cone aperture; 0 = derived so the cones tile the hemisphere
     float step = 0.5f;            // march step as a fraction of the cone diameter
     float normal_offset = 1.0f;   // start offset along the normal, in voxels
+    // Step over samples that read only empty cells after one fetch of the
+    // occupancy volume (Voxelizer::occupancy()): the same result, cheaper.
+    bool skip_empty = true;
 };
 
 // Directions (tangent space, z = normal) and solid-angle weights of the
@@ -29,7 +32,7 @@ std::vector<glm::vec4> diffuse_cone_set(int count);
 float diffuse_cone_tan(const ConeOptions& options);
 
 // Sets the uniforms of shaders/gi/cone_trace.glsl on `program` and binds the
-// radiance volumes to their units (4, 14..19). Used by the lightmap pass and
+// radiance volumes to their units (4, 14..16, 19, 22, 23). Used by the lightmap pass and
 // screen-vct.
 void set_cone_uniforms(const Program& program, const VoxelGrid& grid, const ConeOptions& options,
                        const RadianceVolume& radiance);

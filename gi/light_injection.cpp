@@ -69,6 +69,7 @@ void LightInjection::run(const Voxelizer& voxels, const LightSet& lights, const 
         glBindImageTexture(0, radiance_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
         glBindImageTexture(1, radiance_back_.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
         side_axis_ = voxels.normal();
+        occupancy_ = voxels.occupancy();
         const GLuint groups = (grid_.resolution + 3) / 4;
         glDispatchCompute(groups, groups, groups);
         glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -105,6 +106,7 @@ RadianceVolume LightInjection::radiance() const {
     v.base = radiance_.id();
     v.base_back = radiance_back_.id();
     v.side_axis = side_axis_;
+    v.occupancy = occupancy_;
     for (int axis = 0; axis < 3; ++axis) v.aniso_pairs[axis] = aniso_pairs_[axis].id();
     v.layout = layout_;
     return v;

@@ -39,6 +39,7 @@ struct RadianceVolume {
     GLuint base = 0;        // level 0, front sides (RGBA16F)
     GLuint base_back = 0;   // level 0, back sides
     GLuint side_axis = 0;   // the voxels' side axes (Voxelizer::normal())
+    GLuint occupancy = 0;   // where cells of levels 1.. hold matter (Voxelizer::occupancy())
     GLuint aniso_pairs[3] = {};
     AnisoLayout layout;
 };
@@ -64,6 +65,7 @@ private:
     AreaLightSet empty_area_lights_;
     Texture radiance_, radiance_back_, empty_bounce_;
     GLuint side_axis_ = 0;   // the voxel normal volume of the last run()
+    GLuint occupancy_ = 0;   // and its occupancy volume
     AnisoLayout layout_;
     Texture aniso_pairs_[3];
 };

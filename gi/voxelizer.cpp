@@ -2,6 +2,7 @@
 
 #include "engine/gl_state.h"
 
+#include <algorithm>
 #include <vector>
 
 namespace lc {
@@ -15,6 +16,23 @@ Texture make_volume(GLenum format, int resolution) {
     return t;
 }
 
+// Levels 1.. of the grid (level 0 here is the grid's level 1), filtered as
+// the anisotropic radiance mips are (gi/light_injection.cpp), empty outside.
+Texture make_occupancy_volume(const VoxelGrid& grid) {
+    Texture t = Texture::create(GL_TEXTURE_3D);
+    const int size = std::max(grid.resolution / 2, 1);
+    const int levels = std::max(grid.levels() - 1, 1);
+    glTextureStorage3D(t.id(), levels, GL_R16F, size, size, size);
+    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, levels > 1 ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+    const float empty[4] = {0, 0, 0, 0};
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(t.id(), wrap, GL_CLAMP_TO_BORDER);
+    glTextureParameterfv(t.id(), GL_TEXTURE_BORDER_COLOR, empty);
+    return t;
+}
+
 constexpr GLuint kAccumStride = 13;   // shaders/gi/voxel_accum.glsl
 
 }  // namespace
@@ -24,11 +42,13 @@ Voxelizer::Voxelizer(const VoxelGrid& grid)
       raster_({{GL_VERTEX_SHADER, "voxelize.vert"}, {GL_GEOMETRY_SHADER, "voxelize.geom"},
                {GL_FRAGMENT_SHADER, "voxelize.frag"}}),
       resolve_({{GL_COMPUTE_SHADER, "voxel_resolve.comp"}}),
+      occupancy_program_({{GL_COMPUTE_SHADER, "voxel_occupancy.comp"}}),
       fbo_(Framebuffer::create()),
       accum_(Buffer::create()),
       albedo_opacity_(make_volume(GL_RGBA8, grid.resolution)),
       normal_(make_volume(GL_RGBA16F, grid.resolution)),
-      emission_(make_volume(GL_RGBA16F, grid.resolution)) {
+      emission_(make_volume(GL_RGBA16F, grid.resolution)),
+      occupancy_(make_occupancy_volume(grid)) {
     const GLsizeiptr voxels = static_cast<GLsizeiptr>(grid.resolution) * grid.resolution * grid.resolution;
     glNamedBufferStorage(accum_.id(), voxels * kAccumStride * sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT);
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, grid.resolution);
@@ -69,6 +89,23 @@ void Voxelizer::run(const GpuScene& scene, StageTimer* timer, const std::vector<
     const GLuint groups = (grid_.resolution + 3) / 4;
     glDispatchCompute(groups, groups, groups);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    build_occupancy();
+}
+
+void Voxelizer::build_occupancy() {
+    occupancy_program_.use();
+    glBindTextureUnit(10, albedo_opacity_.id());
+    glBindTextureUnit(11, occupancy_.id());
+    const int levels = std::max(grid_.levels() - 1, 1);
+    for (int level = 0; level < levels; ++level) {
+        const int size = std::max(grid_.resolution >> (level + 1), 1);
+        occupancy_program_.set("u_level", level);
+        occupancy_program_.set("u_size", size);
+        glBindImageTexture(0, occupancy_.id(), level, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
+        const GLuint groups = static_cast<GLuint>((size + 3) / 4);
+        glDispatchCompute(groups, groups, groups);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    }
 }
 
 std::size_t Voxelizer::count_filled() const {

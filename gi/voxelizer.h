@@ -29,14 +29,20 @@ public:
     GLuint albedo_opacity() const { return albedo_opacity_.id(); }   // RGBA8
     GLuint normal() const { return normal_.id(); }                   // RGBA16F xyz, w = |mean normal|
     GLuint emission() const { return emission_.id(); }               // RGBA16F
+    // R16F, level j = the grid's level j + 1: 1 where a cell holds a voxel
+    // with opacity, else 0; cone tracing skips samples that read only 0.
+    GLuint occupancy() const { return occupancy_.id(); }
     std::size_t count_filled() const;                                // voxels with opacity > 0 (reads back)
 
 private:
+    void build_occupancy();
+
     VoxelGrid grid_;
-    Program raster_, resolve_;
+    Program raster_, resolve_, occupancy_program_;
     Framebuffer fbo_;
     Buffer accum_;
     Texture albedo_opacity_, normal_, emission_;
+    Texture occupancy_;
 };
 
 }  // namespace lc

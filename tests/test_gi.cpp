@@ -297,6 +297,79 @@ TEST_CASE("two bakes give bit-identical lightmaps", "[gi][determinism]") {
     CHECK(std::memcmp(a->lightmap.rgba.data(), b->lightmap.rgba.data(), a->lightmap.rgba.size() * sizeof(float)) == 0);
 }
 
+TEST_CASE("occupancy volume: 1 exactly where a cell of levels 1.. holds a voxel with opacity", "[gi][skip]") {
+    auto b = test::bake_scene(load_scene("builtin:cornell"), small_bake(64, 32));
+    const Voxelizer& voxels = b->baker->voxelizer();
+    const int r = voxels.grid().resolution;
+    std::vector<std::uint8_t> albedo(static_cast<std::size_t>(r) * r * r * 4);
+    glGetTextureImage(voxels.albedo_opacity(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(albedo.size()),
+                      albedo.data());
+    // The CPU's own pyramid: level 0 = the voxels, each level any of its 8 children.
+    std::vector<std::uint8_t> below(albedo.size() / 4);
+    for (std::size_t i = 0; i < below.size(); ++i) below[i] = albedo[4 * i + 3] > 0;
+    int size = r;
+    std::size_t empty = 0, held = 0;
+    for (int level = 0; level < voxels.grid().levels() - 1; ++level) {
+        const int n = size / 2;
+        std::vector<std::uint8_t> cells(static_cast<std::size_t>(n) * n * n, 0);
+        for (int z = 0; z < n; ++z)
+            for (int y = 0; y < n; ++y)
+                for (int x = 0; x < n; ++x)
+                    for (int c = 0; c < 8; ++c) {
+                        const int cx = 2 * x + (c & 1), cy = 2 * y + ((c >> 1) & 1), cz = 2 * z + (c >> 2);
+                        cells[x + n * (y + static_cast<std::size_t>(n) * z)] |=
+                            below[cx + size * (cy + static_cast<std::size_t>(size) * cz)];
+                    }
+        std::vector<float> gpu(cells.size());
+        glGetTextureImage(voxels.occupancy(), level, GL_RED, GL_FLOAT, static_cast<GLsizei>(gpu.size() * sizeof(float)),
+                          gpu.data());
+        std::size_t wrong = 0;
+        for (std::size_t i = 0; i < cells.size(); ++i) {
+            wrong += gpu[i] != (cells[i] ? 1.0f : 0.0f);
+            (cells[i] ? held : empty) += 1;
+        }
+        INFO("level " << level);
+        CHECK(wrong == 0);
+        below = std::move(cells);
+        size = n;
+    }
+    // The box's inside is air: both kinds of cell occur, so the check above means something.
+    CHECK(empty > 0);
+    CHECK(held > 0);
+}
+
+TEST_CASE("empty-space skipping changes no texel: the same lightmap as taking every sample", "[gi][skip]") {
+    // Skipped samples read only empty cells, which add nothing to a cone:
+    // builtin:cornell (air between walls and blocks; cones leaving through
+    // the open front) at two voxel resolutions, in texture space (diffuse,
+    // specular, bounces) and per pixel.
+    for (int voxels : {32, 64}) {
+        BakeOptions o = small_bake(96, voxels);
+        o.bounces = 2;
+        BakeOptions every = o;
+        every.cones.skip_empty = false;
+        auto skipping = test::bake_scene(load_scene("builtin:cornell"), o);
+        auto taking_all = test::bake_scene(load_scene("builtin:cornell"), every);
+        REQUIRE(skipping->lightmap.rgba.size() == taking_all->lightmap.rgba.size());
+        INFO(voxels << "^3");
+        CHECK(std::memcmp(skipping->lightmap.rgba.data(), taking_all->lightmap.rgba.data(),
+                          skipping->lightmap.rgba.size() * sizeof(float)) == 0);
+
+        const Camera camera = choose_camera(skipping->scene, {});
+        DirectRenderer renderer(*skipping->gpu, {256});
+        renderer.set_output(RenderOutput::Indirect);
+        const test::BakedScene& b = *skipping;
+        ScreenVctGi skip(b.baker->grid(), b.baker->radiance(), o.cones, b.baker->area_lights());
+        ScreenVctGi all(b.baker->grid(), b.baker->radiance(), every.cones, b.baker->area_lights());
+        renderer.set_gi(&skip);
+        const FloatImage a = renderer.render(camera, 96, 72);
+        renderer.set_gi(&all);
+        const FloatImage c = renderer.render(camera, 96, 72);
+        REQUIRE(a.rgba.size() == c.rgba.size());
+        CHECK(std::memcmp(a.rgba.data(), c.rgba.data(), a.rgba.size() * sizeof(float)) == 0);
+    }
+}
+
 // Oblique cones lift their samples clear of their own surface
 // (shaders/gi/cone_trace.glsl): before that, builtin:cornell at 64^2 had a
 // relative RMSE against the path-traced reference (64 spp) of 0.97 (1 vs 1

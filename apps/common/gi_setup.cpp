@@ -17,6 +17,10 @@ void add_gi_options(ArgParser& args) {
         .option("--voxels", "V", "voxel grid resolution per edge (power of two, 8..512)", "128")
         .option("--cones", "C", "diffuse cones over the hemisphere (1..32)", "6")
         .option("--cone-aperture", "DEG", "full diffuse cone aperture (default: cones tile the hemisphere)")
+        .option("--cone-step", "F",
+                "march step of every cone as a fraction of its footprint's diameter (0.1..2; longer steps\n"
+                "are cheaper, opacity is corrected for the step length, see docs/gi.md)",
+                "0.5")
         .option("--bounces", "B", "light bounces: 1 = the paper's single bounce; each more feeds the lightmap's\n"
                 "reflected light back into the voxels (the server adds them over frames after a light change)", "3")
         .option("--bounce-tail", "on|off",
@@ -50,6 +54,8 @@ BakeOptions bake_options_from_args(const ArgParser& args) {
         if (!(o.cones.aperture_deg > 0.0f && o.cones.aperture_deg < 180.0f))
             throw UsageError("--cone-aperture must be between 0 and 180 degrees");
     }
+    o.cones.step = parse_float("--cone-step", args.require("--cone-step"));
+    if (!(o.cones.step >= 0.1f && o.cones.step <= 2.0f)) throw UsageError("--cone-step must be between 0.1 and 2");
     o.bounces = parse_int("--bounces", args.require("--bounces"), 1, 16);
     const std::string tail = args.require("--bounce-tail");
     if (tail != "on" && tail != "off") throw UsageError("--bounce-tail must be on or off");
@@ -213,6 +219,7 @@ nlohmann::json bake_stats_json(const BakeStats& s, const BakeOptions& o) {
             {"bounces", s.bounces},
             {"diffuse_cones", o.cones.diffuse_cones},
             {"cone_aperture_deg", glm::degrees(2.0f * std::atan(diffuse_cone_tan(o.cones)))},
+            {"cone_step", o.cones.step},
             {"stages", stages},
             {"total_cpu_ms", cpu},
             {"total_gpu_ms", gpu}};

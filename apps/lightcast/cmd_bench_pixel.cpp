@@ -60,7 +60,9 @@ int run_bench_pixel(int argc, char** argv) {
     ArgParser args("lightcast bench pixel [options] --out DIR",
                    "Times the per-pixel cone tracer (screen-vct, the Cloud Baking baseline's GI map) per frame,\n"
                    "with the depth pre-pass (each pixel shaded once) and without (plain forward shading, every\n"
-                   "covered fragment traced), interleaved frame by frame in one run, for each --sizes x --voxels.\n"
+                   "covered fragment traced), and with the pre-pass but without empty-space skipping (every\n"
+                   "sample in empty cells taken: the same picture, docs/gi.md), interleaved frame by frame in\n"
+                   "one run, for each --sizes x --voxels.\n"
                    "The scene is voxelized and lit once per voxel resolution; a frame is the forward pass with\n"
                    "direct light and cones into a float target, to glFinish (wall time: GL timers miss work on\n"
                    "software renderers). Writes DIR/pixel.json and prints medians and their ratio.");
@@ -97,33 +99,42 @@ int run_bench_pixel(int argc, char** argv) {
         bake.camera_position = camera.position;
         // One renderer per variant: switching one renderer would rebuild its
         // program every frame and time the compile.
-        DirectRenderer with_prepass(gpu, {1024, DepthPrepass::On}), without_prepass(gpu, {1024, DepthPrepass::Off});
+        DirectRenderer with_prepass(gpu, {1024, DepthPrepass::On}), without_prepass(gpu, {1024, DepthPrepass::Off}),
+            without_skipping(gpu, {1024, DepthPrepass::On});
         LightmapBaker baker(gpu, with_prepass.lights(), bake);
         baker.bake();   // the voxels, their light and bounces: what the baseline has before its frames
         ScreenVctGi screen(baker.grid(), baker.radiance(), baker.cones(), baker.area_lights());
+        ConeOptions every_sample = baker.cones();
+        every_sample.skip_empty = false;
+        ScreenVctGi screen_every_sample(baker.grid(), baker.radiance(), every_sample, baker.area_lights());
         with_prepass.set_gi(&screen);
         without_prepass.set_gi(&screen);
+        without_skipping.set_gi(&screen_every_sample);
         for (const auto& [width, height] : sizes) {
             Framebuffer fbo = Framebuffer::create();
             Texture color = create_texture_2d(GL_RGBA16F, width, height, GL_NEAREST);
             Texture depth = create_texture_2d(GL_DEPTH_COMPONENT32F, width, height, GL_NEAREST);
             glNamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, color.id(), 0);
             glNamedFramebufferTexture(fbo.id(), GL_DEPTH_ATTACHMENT, depth.id(), 0);
-            std::vector<double> on, off;
+            std::vector<double> on, off, every;
             timed_frame(with_prepass, camera, fbo.id(), width, height);   // warm-up: each compiles its program
             timed_frame(without_prepass, camera, fbo.id(), width, height);
+            timed_frame(without_skipping, camera, fbo.id(), width, height);
             for (int f = 0; f < frames; ++f) {
                 on.push_back(timed_frame(with_prepass, camera, fbo.id(), width, height));
                 off.push_back(timed_frame(without_prepass, camera, fbo.id(), width, height));
+                every.push_back(timed_frame(without_skipping, camera, fbo.id(), width, height));
             }
-            const double m_on = median(on), m_off = median(off);
-            std::printf("per-pixel VCT %dx%d, %d^3 voxels: %.1f ms with the depth pre-pass, %.1f ms without (ratio %.3f; "
+            const double m_on = median(on), m_off = median(off), m_every = median(every);
+            std::printf("per-pixel VCT %dx%d, %d^3 voxels: %.1f ms with the depth pre-pass, %.1f ms without (ratio %.3f); "
+                        "%.1f ms with the pre-pass and every empty sample taken (skipping them: ratio %.3f; "
                         "%d frames each, medians)\n",
-                        width, height, voxels, m_on, m_off, m_on / m_off, frames);
+                        width, height, voxels, m_on, m_off, m_on / m_off, m_every, m_on / m_every, frames);
             std::fflush(stdout);
             rows.push_back({{"width", width}, {"height", height}, {"voxels", voxels}, {"prepass_ms", on},
                             {"no_prepass_ms", off}, {"prepass_median_ms", m_on}, {"no_prepass_median_ms", m_off},
-                            {"ratio", m_on / m_off}});
+                            {"ratio", m_on / m_off}, {"every_sample_ms", every}, {"every_sample_median_ms", m_every},
+                            {"skipping_ratio", m_on / m_every}});
         }
     }
     const std::string gl = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

@@ -39,13 +39,15 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct Setting {
-    std::string group;   // "default", "voxels", "cones", "bounces", "lightmap", "crf"
+    std::string group;   // "default", "voxels", "cones", "step", "bounces", "lightmap", "crf"
     int lightmap = 512, voxels = 128, cones = 6, bounces = 1;
+    float step = ConeOptions{}.step;   // cone march step, fraction of the footprint
     int crf = -1;        // >= 0: an encoder point (error of the quantised default lightmap)
     std::string label() const {
         if (group == "crf") return cat("crf ", crf);
         if (group == "voxels") return cat(voxels, "^3");
         if (group == "cones") return cat(cones, " cones");
+        if (group == "step") return cat("step ", step);
         if (group == "bounces") return cat(bounces, " bounce", bounces > 1 ? "s" : "");
         if (group == "lightmap") return cat(lightmap, "^2");
         return cat("default (", lightmap, "^2 ", voxels, "^3 ", cones, " cones ", bounces, " b.)");
@@ -114,7 +116,7 @@ SweepReference traced_reference(const Scene& atlased, ReferenceOptions options, 
 int run_bench_sweep(int argc, char** argv) {
     ArgParser args("lightcast bench sweep [options] --out DIR",
                    "Speed against error: one-at-a-time sweeps around the default settings (voxels, diffuse\n"
-                   "cones, bounces, lightmap resolution, encoder CRF). The path-traced reference lightmap\n"
+                   "cones, the cones' march step, bounces, lightmap resolution, encoder CRF). The path-traced reference lightmap\n"
                    "('bake --reference') is computed once per lightmap resolution, converged to --target-rel-se\n"
                    "and cached (or read with --reference for the default one). Each point: full-update time (bake stages, CPU and GPU ms), the mean\n"
                    "time of --frames camera-move frames (UpdateScheduler + run_frame), error against the\n"
@@ -135,6 +137,8 @@ int run_bench_sweep(int argc, char** argv) {
         .option("--default-bounces", "B", "default bounce count", "3")
         .option("--voxels", "LIST", "voxel resolutions swept ('' or 'none' to skip)", "64,128,256")
         .option("--cones", "LIST", "diffuse cone counts swept", "4,6,9,16")
+        .option("--cone-steps", "LIST", "cone march steps swept, fractions of the footprint (0.1..2; 'none' to skip)",
+                "0.75,1")
         .option("--bounces", "LIST", "bounce counts swept", "1,2,3,4")
         .option("--lightmaps", "LIST", "lightmap resolutions swept", "256,512,1024")
         .option("--crf", "LIST", "encoder CRF values", "12,18,24,30")
@@ -164,6 +168,16 @@ int run_bench_sweep(int argc, char** argv) {
     }
     for (int c : list("--cones", 1, 32))
         if (c != def.cones) { Setting s = def; s.group = "cones"; s.cones = c; settings.push_back(s); }
+    const std::string steps = args.require("--cone-steps");
+    if (steps != "none" && steps != "-" && !steps.empty())
+        for (std::size_t begin = 0; begin <= steps.size();) {
+            const std::size_t end = std::min(steps.find(',', begin), steps.size());
+            const std::string item = steps.substr(begin, end - begin);
+            begin = end + 1;
+            const float f = parse_float("--cone-steps", item);
+            if (!(f >= 0.1f && f <= 2.0f)) throw UsageError("--cone-steps: each value must be between 0.1 and 2");
+            if (f != def.step) { Setting s = def; s.group = "step"; s.step = f; settings.push_back(s); }
+        }
     for (int b : list("--bounces", 1, 16))
         if (b != def.bounces) { Setting s = def; s.group = "bounces"; s.bounces = b; settings.push_back(s); }
     for (int n : list("--lightmaps", 16, 8192)) {
@@ -231,6 +245,7 @@ int run_bench_sweep(int argc, char** argv) {
             bo.lightmap = n;
             bo.voxels = s.voxels;
             bo.cones.diffuse_cones = s.cones;
+            bo.cones.step = s.step;
             bo.bounces = s.bounces;
             bo.camera_position = camera.position;
             auto baker = std::make_unique<LightmapBaker>(gpu, renderer.lights(), bo);
@@ -323,7 +338,7 @@ int run_bench_sweep(int argc, char** argv) {
     }
     const std::vector<std::size_t> front = pareto_front(xs, ys);
     std::ofstream csv(out / "sweep.csv");
-    csv << "group,label,lightmap,voxels,cones,bounces,crf,valid_texels,full_update_cpu_ms,full_update_gpu_ms,"
+    csv << "group,label,lightmap,voxels,cones,cone_step,bounces,crf,valid_texels,full_update_cpu_ms,full_update_gpu_ms,"
            "full_update_wall_ms,frame_cpu_ms,frame_gpu_ms,rmse,relative_rmse,rmse_noise_corrected,"
            "relative_rmse_noise_corrected,mean_relative_error,bias,mean_ratio,mean_reference,mean_vct,ssim_indirect,ssim_combined,key_frame_bytes,p_frame_bytes,encode_ms,pareto\n";
     nlohmann::json points = nlohmann::json::array();
@@ -331,15 +346,15 @@ int run_bench_sweep(int argc, char** argv) {
         const Row& r = rows[i];
         const bool on_front = std::find(front.begin(), front.end(), i) != front.end();
         csv << r.s.group << ",\"" << r.s.label() << "\"," << r.s.lightmap << "," << r.s.voxels << "," << r.s.cones << ","
-            << r.s.bounces << "," << r.s.crf << "," << r.valid_texels << "," << r.full_cpu << "," << r.full_gpu << ","
+            << r.s.step << "," << r.s.bounces << "," << r.s.crf << "," << r.valid_texels << "," << r.full_cpu << "," << r.full_gpu << ","
             << r.full_wall << "," << r.frame_cpu << "," << r.frame_gpu << "," << r.err.rmse << "," << r.err.relative_rmse
             << "," << r.err.rmse_noise_corrected << "," << r.err.relative_rmse_noise_corrected << ","
             << r.err.mean_relative << "," << r.err.bias << "," << r.err.mean_ratio << "," << r.err.mean_reference << "," << r.err.mean_test
             << "," << r.ssim_indirect << "," << r.ssim_combined << "," << r.key_bytes << "," << r.p_bytes << ","
             << r.encode_ms << "," << (on_front ? 1 : 0) << "\n";
         nlohmann::json p = {{"group", r.s.group}, {"label", r.s.label()}, {"lightmap", r.s.lightmap},
-                            {"voxels", r.s.voxels}, {"cones", r.s.cones}, {"bounces", r.s.bounces},
-                            {"valid_texels", r.valid_texels},
+                            {"voxels", r.s.voxels}, {"cones", r.s.cones}, {"cone_step", r.s.step},
+                            {"bounces", r.s.bounces}, {"valid_texels", r.valid_texels},
                             {"full_update", {{"cpu_ms", r.full_cpu}, {"gpu_ms", r.full_gpu}, {"wall_ms", r.full_wall},
                                              {"stages", r.stages}}},
                             {"camera_frame", {{"cpu_ms", r.frame_cpu}, {"gpu_ms", r.frame_gpu}}},
@@ -362,7 +377,8 @@ int run_bench_sweep(int argc, char** argv) {
     j["gl"] = context->describe();
     j["view"] = {{"camera", camera.name}, {"position", {camera.position.x, camera.position.y, camera.position.z}},
                  {"forward", {camera.forward.x, camera.forward.y, camera.forward.z}}, {"size", {width, height}}};
-    j["defaults"] = {{"lightmap", def.lightmap}, {"voxels", def.voxels}, {"cones", def.cones}, {"bounces", def.bounces}};
+    j["defaults"] = {{"lightmap", def.lightmap}, {"voxels", def.voxels}, {"cones", def.cones}, {"cone_step", def.step},
+                      {"bounces", def.bounces}};
     j["references"] = references;
     j["camera_frames_per_point"] = frames;
     j["points"] = points;

@@ -22,12 +22,14 @@ layout(binding = 4) uniform sampler3D u_radiance;          // level 0, front sid
 layout(binding = 22) uniform sampler3D u_radiance_back;    // level 0, back sides
 layout(binding = 23) uniform sampler3D u_voxel_side_axis;  // the voxels' side axes
 layout(binding = 14) uniform sampler3D u_radiance_aniso[3];   // +axis | gap | -axis along each axis
+layout(binding = 19) uniform sampler3D u_occupancy;        // levels 1..: 1 where a cell holds matter
 
 uniform vec3 u_grid_origin;      // world position of the volume's min corner
 uniform float u_grid_size;       // world edge length of the cubic volume
 uniform float u_voxel_size;      // u_grid_size / resolution
 uniform float u_max_lod;         // last mip level
 uniform float u_step;            // step as a fraction of the cone diameter
+uniform int u_skip_empty;        // 1: step over empty samples (lc_may_hold_matter)
 uniform float u_normal_offset;   // start offset along the normal, in voxels
 uniform int u_cone_count;
 uniform float u_cone_tan;        // tan(half aperture) of the diffuse cones
@@ -119,6 +121,51 @@ vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
     return lod < 1.0 ? mix(lc_sample_base(uvw, dir), coarse, lod) : coarse;
 }
 
+// Where a cone's sample at distance d lies and what it reads (see
+// lc_trace_cone_from for the clearance and the lift).
+struct LcConeSample {
+    vec3 uvw;         // volume coordinate
+    float lod;        // level (grid levels: 0 = voxels)
+    float diameter;   // footprint, capped by the clearance
+};
+
+const float LC_CLEARANCE_COS = 0.7;
+const float LC_CLEAR_CELLS = 1.5;
+LcConeSample lc_cone_sample_at(vec3 origin, vec3 dir, float tan_half, float d, vec3 surface_p, vec3 surface_n,
+                               bool has_surface, bool lift) {
+    float diameter = max(u_voxel_size, 2.0 * tan_half * d);
+    vec3 q = origin + dir * d;
+    float h = dot(q - surface_p, surface_n);
+    if (has_surface) {
+        // The coarsest whole level whose cell clears the plane from the
+        // highest point this sample may be lifted to.
+        float reach = lift ? h + d : h;
+        float clear_cells = max((reach - u_voxel_size) / LC_CLEAR_CELLS, u_voxel_size) / u_voxel_size;
+        float cell = exp2(ceil(log2(diameter / u_voxel_size)));
+        if (cell > clear_cells) diameter = u_voxel_size * exp2(floor(log2(clear_cells)));
+    }
+    float lod = log2(diameter / u_voxel_size);
+    if (lift && lod > 0.0) {
+        float need = LC_CLEAR_CELLS * u_voxel_size * exp2(ceil(min(lod, u_max_lod))) + u_voxel_size;
+        if (h < need) q += surface_n * (need - h);
+    }
+    return LcConeSample((q - u_grid_origin) / u_grid_size, lod, diameter);
+}
+
+bool lc_inside_volume(vec3 uvw) {
+    return all(greaterThanEqual(uvw, vec3(0.0))) && all(lessThanEqual(uvw, vec3(1.0)));
+}
+
+// Whether a sample at `lod` may read anything but empty texels. u_occupancy
+// (shaders/voxel_occupancy.comp) is laid out and filtered as one direction
+// of the anisotropic mips, so this fetch weighs the cells the sample's
+// fetches weigh (its exact cell among them); at level 1 it also covers level
+// 0's voxels, which lie within a cell of the point. An empty sample adds
+// nothing, so skipping it leaves the result unchanged.
+bool lc_may_hold_matter(vec3 uvw, float lod) {
+    return textureLod(u_occupancy, uvw, max(min(lod, u_max_lod) - 1.0, 0.0)).r > 0.0;
+}
+
 // Front-to-back accumulation along one cone. Returns premultiplied radiance
 // in rgb and accumulated occlusion in a.
 //
@@ -139,8 +186,9 @@ vec4 lc_sample_volume(vec3 uvw, float lod, vec3 dir) {
 // Unbounded lifts moved samples a whole coarse cell further out, past thin
 // walls and ceilings: light leaked in (leak test 0.027) and, in a closed
 // box, cones left through the ceiling (the furnace gathered 64 % of Le).
-const float LC_CLEARANCE_COS = 0.7;
-const float LC_CLEAR_CELLS = 1.5;
+// Samples in empty space (two thirds of builtin:cornell's) cost one fetch of
+// u_occupancy instead of a full sample: the inner loop steps over them as
+// the outer one would, so the result is the same.
 vec4 lc_trace_cone_from(vec3 origin, vec3 dir, float tan_half, float max_distance, vec3 surface_p, vec3 surface_n) {
     vec3 color = vec3(0.0);
     float occlusion = 0.0;
@@ -148,30 +196,19 @@ vec4 lc_trace_cone_from(vec3 origin, vec3 dir, float tan_half, float max_distanc
     bool has_surface = dot(surface_n, surface_n) > 0.0;
     bool lift = has_surface && dot(dir, surface_n) <= LC_CLEARANCE_COS;
     while (d < max_distance && occlusion < 0.995) {
-        float diameter = max(u_voxel_size, 2.0 * tan_half * d);
-        vec3 q = origin + dir * d;
-        float h = dot(q - surface_p, surface_n);
-        if (has_surface) {
-            // The coarsest whole level whose cell clears the plane from the
-            // highest point this sample may be lifted to.
-            float reach = lift ? h + d : h;
-            float clear_cells = max((reach - u_voxel_size) / LC_CLEAR_CELLS, u_voxel_size) / u_voxel_size;
-            float cell = exp2(ceil(log2(diameter / u_voxel_size)));
-            if (cell > clear_cells) diameter = u_voxel_size * exp2(floor(log2(clear_cells)));
+        LcConeSample at = lc_cone_sample_at(origin, dir, tan_half, d, surface_p, surface_n, has_surface, lift);
+        while (u_skip_empty == 1 && d < max_distance && lc_inside_volume(at.uvw) &&
+               !lc_may_hold_matter(at.uvw, at.lod)) {
+            d += at.diameter * u_step;
+            at = lc_cone_sample_at(origin, dir, tan_half, d, surface_p, surface_n, has_surface, lift);
         }
-        float lod = log2(diameter / u_voxel_size);
-        if (lift && lod > 0.0) {
-            float need = LC_CLEAR_CELLS * u_voxel_size * exp2(ceil(min(lod, u_max_lod))) + u_voxel_size;
-            if (h < need) q += surface_n * (need - h);
-        }
-        vec3 uvw = (q - u_grid_origin) / u_grid_size;
-        if (any(lessThan(uvw, vec3(0.0))) || any(greaterThan(uvw, vec3(1.0)))) break;
-        vec4 s = lc_sample_volume(uvw, min(lod, u_max_lod), dir);
-        float step_len = diameter * u_step;
+        if (d >= max_distance || !lc_inside_volume(at.uvw)) break;
+        vec4 s = lc_sample_volume(at.uvw, min(at.lod, u_max_lod), dir);
+        float step_len = at.diameter * u_step;
         // Samples overlap when steps are shorter than the footprint: correct
         // opacity for the step length so the result does not depend on u_step.
         float a = clamp(s.a, 0.0, 1.0);
-        float corrected = 1.0 - pow(1.0 - min(a, 0.9999), step_len / diameter);
+        float corrected = 1.0 - pow(1.0 - min(a, 0.9999), step_len / at.diameter);
         vec3 c = a > 1e-6 ? s.rgb * (corrected / a) : vec3(0.0);
         color += (1.0 - occlusion) * c;
         occlusion += (1.0 - occlusion) * corrected;
