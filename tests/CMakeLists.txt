@@ -94,6 +94,7 @@ cli_test(error.direction-scene fail "--vct-direction needs --scene"
          --reference-direction ${CLI_OUT}/d.exr)
 cli_test(error.bad-gi fail "--gi magic: expected none, lightmap or screen-vct" ${LC} render --gi magic --out ${CLI_OUT}/x.png)
 cli_test(error.bad-voxels fail "--voxels must be a power of two" ${LC} bake --voxels 100 --out ${CLI_OUT}/x.exr)
+cli_test(error.bad-cone-step fail "--cone-step must be between 0.1 and 2" ${LC} bake --cone-step 5 --out ${CLI_OUT}/x.exr)
 foreach(mode vrlm cloud-baking)
   cli_test(session.${mode} ok "wrote .*frames.csv.*12 frames"
            ${LC} session --script ${CMAKE_CURRENT_SOURCE_DIR}/data/session_small.json --mode ${mode}
@@ -115,7 +116,7 @@ cli_test(error.refine-engine fail "--refine-engine must be auto, gpu or cpu" ${L
 cli_test(error.refine-ms fail "--refine-ms must be in" ${LC} serve --refine on --refine-ms 0)
 cli_test(session.help ok "--script.*--mode" ${LC} session --help)
 cli_test(bench.help ok "--move-frames.*--share-frames" ${LC} bench vrlm --help)
-cli_test(bench.pixel ok "per-pixel VCT 64x48, 16\\^3 voxels: [0-9.]+ ms with the depth pre-pass, [0-9.]+ ms without.*pixel.json"
+cli_test(bench.pixel ok "per-pixel VCT 64x48, 16\\^3 voxels: [0-9.]+ ms with the depth pre-pass, [0-9.]+ ms without.*[0-9.]+ ms with the pre-pass and every empty sample taken \\(skipping them: ratio [0-9.]+.*pixel.json"
          ${LC} bench pixel --sizes 64x48 --voxel-list 16 --frames 1 --lightmap 64 --out ${CLI_OUT}/bench-pixel)
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
          ${LC} bench vrlm --lightmap 64 --voxels 32 --client-size 96x54 --move-frames 6 --idle-frames 3

@@ -197,7 +197,7 @@ int run_bench_all(int argc, char** argv) {
             } else if (bench == "sweep") {
                 if (quick)
                     add({"--lightmap", lm, "--voxels", "16,32", "--default-voxels", "32", "--cones", "4,6", "--bounces",
-                         "1,2", "--lightmaps", "32,64", "--crf", "18,30", "--spp", "8", "--target-rel-se", "0",
+                         "1,2", "--cone-steps", "1", "--lightmaps", "32,64", "--crf", "18,30", "--spp", "8", "--target-rel-se", "0",
                          "--no-reference-cache", "--max-bounces", "4", "--frames", "1", "--size", "64x36"});
                 else
                     add({"--lightmap", lm, "--lightmaps",
