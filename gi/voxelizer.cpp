@@ -18,6 +18,9 @@ Texture make_volume(GLenum format, int resolution) {
 
 // Levels 1.. of the grid (level 0 here is the grid's level 1), filtered as
 // the anisotropic radiance mips are (gi/light_injection.cpp), empty outside.
+// A float format: its filter weighs in float, as the RGBA16F mips' does, so a
+// small weight that the mips still count never rounds to 0 here (an 8-bit
+// unorm may be filtered in fixed point).
 Texture make_occupancy_volume(const VoxelGrid& grid) {
     Texture t = Texture::create(GL_TEXTURE_3D);
     const int size = std::max(grid.resolution / 2, 1);

@@ -2,6 +2,7 @@
 #include "apps/common/svg_plot.h"
 
 #include "apps/common/cli_args.h"
+#include "engine/log.h"
 #include "gi/reference_tracer.h"
 
 #include <algorithm>
@@ -23,6 +24,20 @@ std::vector<int> parse_int_list(const std::string& flag, const std::string& valu
         out.push_back(parse_int(flag, item, min, max));
     }
     if (out.empty()) throw UsageError(flag + " " + value + ": expected a comma-separated list of integers");
+    return out;
+}
+
+std::vector<float> parse_float_list(const std::string& flag, const std::string& value, float min, float max) {
+    std::vector<float> out;
+    std::istringstream in(value);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        if (item.empty()) continue;
+        const float f = parse_float(flag, item);
+        if (!(f >= min && f <= max)) throw UsageError(cat(flag, " ", item, ": each value must be between ", min, " and ", max));
+        out.push_back(f);
+    }
+    if (out.empty()) throw UsageError(flag + " " + value + ": expected a comma-separated list of numbers");
     return out;
 }
 

@@ -16,6 +16,8 @@ namespace lc {
 
 // "64,128,256" -> {64, 128, 256}; throws UsageError naming the flag.
 std::vector<int> parse_int_list(const std::string& flag, const std::string& value, int min, int max);
+// "0.75,1" -> {0.75, 1}, each in [min, max]; throws UsageError naming the flag.
+std::vector<float> parse_float_list(const std::string& flag, const std::string& value, float min, float max);
 
 // Mean SSIM (Wang et al. 2004) of the luminance of two linear images of the
 // same size: 8x8 windows, stride 4, dynamic range from `reference` (the same

@@ -168,16 +168,9 @@ int run_bench_sweep(int argc, char** argv) {
     }
     for (int c : list("--cones", 1, 32))
         if (c != def.cones) { Setting s = def; s.group = "cones"; s.cones = c; settings.push_back(s); }
-    const std::string steps = args.require("--cone-steps");
-    if (steps != "none" && steps != "-" && !steps.empty())
-        for (std::size_t begin = 0; begin <= steps.size();) {
-            const std::size_t end = std::min(steps.find(',', begin), steps.size());
-            const std::string item = steps.substr(begin, end - begin);
-            begin = end + 1;
-            const float f = parse_float("--cone-steps", item);
-            if (!(f >= 0.1f && f <= 2.0f)) throw UsageError("--cone-steps: each value must be between 0.1 and 2");
+    if (const std::string steps = args.require("--cone-steps"); steps != "none" && steps != "-" && !steps.empty())
+        for (float f : parse_float_list("--cone-steps", steps, 0.1f, 2.0f))
             if (f != def.step) { Setting s = def; s.group = "step"; s.step = f; settings.push_back(s); }
-        }
     for (int b : list("--bounces", 1, 16))
         if (b != def.bounces) { Setting s = def; s.group = "bounces"; s.bounces = b; settings.push_back(s); }
     for (int n : list("--lightmaps", 16, 8192)) {
