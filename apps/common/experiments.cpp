@@ -15,24 +15,27 @@
 
 namespace lc {
 
+namespace {
+// The non-empty items of "a,b,,c".
+std::vector<std::string> comma_items(const std::string& value) {
+    std::vector<std::string> out;
+    std::istringstream in(value);
+    for (std::string item; std::getline(in, item, ',');)
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+}  // namespace
+
 std::vector<int> parse_int_list(const std::string& flag, const std::string& value, int min, int max) {
     std::vector<int> out;
-    std::istringstream in(value);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-        if (item.empty()) continue;
-        out.push_back(parse_int(flag, item, min, max));
-    }
+    for (const std::string& item : comma_items(value)) out.push_back(parse_int(flag, item, min, max));
     if (out.empty()) throw UsageError(flag + " " + value + ": expected a comma-separated list of integers");
     return out;
 }
 
 std::vector<float> parse_float_list(const std::string& flag, const std::string& value, float min, float max) {
     std::vector<float> out;
-    std::istringstream in(value);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-        if (item.empty()) continue;
+    for (const std::string& item : comma_items(value)) {
         const float f = parse_float(flag, item);
         if (!(f >= min && f <= max)) throw UsageError(cat(flag, " ", item, ": each value must be between ", min, " and ", max));
         out.push_back(f);
