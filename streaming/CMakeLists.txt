@@ -18,3 +18,13 @@ add_library(lc_streaming STATIC
   stream_server.cpp
 )
 target_link_libraries(lc_streaming PUBLIC lc_engine lc_protocol PkgConfig::X264 websockets_shared)
+
+# h264_decoder: libavcodec, optional (the tests require it; the server and
+# ./scripts/run do not): where it is missing, `bench sweep` scores the
+# lightmap quantised by the frame layout without the H.264 loss.
+pkg_check_modules(AVCODEC IMPORTED_TARGET GLOBAL libavcodec libavutil)
+if(AVCODEC_FOUND)
+  add_library(lc_h264_decoder STATIC h264_decoder.cpp)
+  target_link_libraries(lc_h264_decoder PUBLIC lc_streaming PkgConfig::AVCODEC)
+  target_compile_definitions(lc_h264_decoder PUBLIC LC_HAVE_H264_DECODER=1)
+endif()

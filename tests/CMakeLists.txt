@@ -23,8 +23,10 @@ add_executable(lc_tests
   test_dilation.cpp
   test_stream_server.cpp
 )
-pkg_check_modules(AVCODEC REQUIRED IMPORTED_TARGET libavcodec libavutil)
-target_link_libraries(lc_tests PRIVATE lc_cli lc_streaming PkgConfig::AVCODEC Catch2::Catch2)
+if(NOT TARGET lc_h264_decoder)
+  message(FATAL_ERROR "the tests decode H.264 with libavcodec: install libavcodec-dev libavutil-dev (./scripts/deps)")
+endif()
+target_link_libraries(lc_tests PRIVATE lc_cli lc_streaming lc_h264_decoder Catch2::Catch2)
 target_compile_definitions(lc_tests PRIVATE LIGHTCAST_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 # Headless GL for every test: EGL surfaceless on Mesa (llvmpipe) unless the caller chose a platform.
 catch_discover_tests(lc_tests PROPERTIES TIMEOUT 600 ENVIRONMENT "EGL_PLATFORM=surfaceless")
@@ -121,10 +123,12 @@ cli_test(bench.pixel ok "per-pixel VCT 64x48, 16\\^3 voxels: [0-9.]+ ms with the
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
          ${LC} bench vrlm --lightmap 64 --voxels 32 --client-size 96x54 --move-frames 6 --idle-frames 3
          --share-frames 12 --fill-rows 32 --out ${CLI_OUT}/bench-vrlm)
-cli_test(bench.stream ok "lightmap stream .* kbit/s.*server time per frame with 2 client"
+cli_test(bench.stream ok "what the codecs do to the picture \\(SSIM against the unencoded one\\): pixel stream [01]\\.[0-9]+ \\(crf 18\\), lightmap stream [01]\\.[0-9]+ \\(crf 18\\).*lightmap stream .* kbit/s.*server time per frame with 2 client"
          ${LC} bench stream --lightmap 64 --voxels 32 --move-frames 4 --idle-frames 2 --clients 1,2
          --client-size 96x54 --out ${CLI_OUT}/bench-stream)
 cli_test(error.hold-out-of-view fail "--hold-out-of-view must be on or off" ${LC} serve --hold-out-of-view maybe)
+cli_test(error.pixel-crf fail "--crf and --pixel-crf take x264 CRF values 0..51"
+         ${LC} bench stream --pixel-crf 60 --out ${CLI_OUT}/x)
 cli_test(error.quantizer fail "--quantizer must be steady or adaptive" ${LC} bench stream --quantizer fixed --out ${CLI_OUT}/x)
 cli_test(error.bad-session fail "session_missing.json: cannot read"
          ${LC} session --script ${CLI_OUT}/session_missing.json --out ${CLI_OUT}/x)
@@ -272,6 +276,12 @@ cli_test(bench.views.error.lightmap-in-view fail "--lightmap-in needs --specular
          ${LC} bench views --lightmap-in x.exr --direction-in y.exr --out ${CLI_OUT}/x)
 cli_test(bench.views.error.direction-alone fail "--direction-in needs --lightmap-in"
          ${LC} bench views --specular directional --direction-in y.exr --out ${CLI_OUT}/x)
+# The codec points score the key frame as a client decodes it (libavcodec), one error per CRF.
+cli_test(bench.sweep.crf-decoded ok
+         "crf 18 .*codec rel\\. RMSE vs the unencoded lightmap 0\\.[0-9]+ \\(decoded key frame\\).*crf 40 .*\\(decoded key frame\\)"
+         ${LC} bench sweep --lightmap 32 --default-voxels 16 --voxels none --cones none --cone-steps none --bounces none
+         --lightmaps 32 --crf 18,40 --spp 8 --target-rel-se 0 --no-reference-cache --size 48x27 --frames 1
+         --out ${CLI_OUT}/sweep-crf)
 cli_test(error.bad-sweep-list fail "--cones x: expected an integer" ${LC} bench sweep --cones 4,x --out ${CLI_OUT}/x)
 cli_test(bench.all-quick ok "views\\.json.*pareto front.*camera only.*server time per frame.*4 of 4 benchmarks succeeded"
          ${LC} bench all --quick --out ${CLI_OUT}/bench-all)

@@ -10,7 +10,12 @@
 #include "engine/direct_renderer.h"
 #include "engine/log.h"
 #include "gi/gi_sources.h"
+#include "apps/common/experiments.h"
+#include "streaming/lightmap_codec.h"
 #include "streaming/ws_client.h"
+#ifdef LC_HAVE_H264_DECODER
+#include "streaming/h264_decoder.h"
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +26,32 @@
 
 namespace lc {
 namespace {
+
+#ifdef LC_HAVE_H264_DECODER
+// SSIM of two display pictures (sRGB 8 bits) on their luminance: what a
+// viewer sees, in the same terms for both streams.
+double display_ssim(const ByteImage& test, const ByteImage& reference) {
+    const auto lum = [](const ByteImage& img) {
+        std::vector<double> y(static_cast<std::size_t>(img.width) * img.height);
+        for (std::size_t i = 0; i < y.size(); ++i)
+            y[i] = (0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2]) / 255.0;
+        return y;
+    };
+    return ssim_of_luminance(lum(test), lum(reference), test.width, test.height);
+}
+
+// The lightmap as a client decodes it from a key frame at `codec` (view
+// layout: RGB and A).
+FloatImage through_codec(const FloatImage& lightmap, const CodecOptions& codec) {
+    const ToneCurve curve = fit_tone_curve(lightmap);
+    LightmapEncoder encoder(lightmap.width, codec, curve);
+    H264Decoder decoder;
+    ByteImage rgb;
+    if (!decoder.decode(encoder.encode(lightmap, true), rgb))
+        throw std::runtime_error("bench stream: the lightmap's key frame decoded to no picture");
+    return unpack_lightmap(rgb, curve);
+}
+#endif
 
 std::string camera_message(const CameraPose& p, double interval) {
     proto::CameraMsg m;
@@ -141,6 +172,8 @@ int run_bench_stream(int argc, char** argv) {
                 "fill and bounces take (bounces) x (lightmap / fill-rows) + 1 frames; a warning says if not)", "30")
         .option("--fill-rows", "N", "fill budget: lightmap rows per frame", "64")
         .option("--crf", "Q", "x264 constant quality for both streams", "18")
+        .option("--pixel-crf", "Q", "the pixel stream's own constant quality (default: --crf), to compare a\n"
+                "lightmap at one quality with pixels at another")
         .option("--client-size", "WxH", "pixel-streaming frame size", "1920x1080")
         .option("--clients", "LIST", "client counts for the server-time runs", "1,8,32")
         .option("--streams", "LIST", "per-client (each client's own specular part and encoder), shared (one\n"
@@ -155,6 +188,9 @@ int run_bench_stream(int argc, char** argv) {
     o.bake = bake_options_from_args(args);
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     o.codec.crf = parse_float("--crf", args.require("--crf"));
+    const float pixel_crf = args.get("--pixel-crf") ? parse_float("--pixel-crf", *args.get("--pixel-crf")) : o.codec.crf;
+    if (!(o.codec.crf >= 0 && o.codec.crf <= 51) || !(pixel_crf >= 0 && pixel_crf <= 51))
+        throw UsageError("--crf and --pixel-crf take x264 CRF values 0..51");
     const StreamChoices stream = stream_choices_from_args(args);
     o.codec.steady_quantizer = stream.steady_quantizer;
     o.hold_out_of_view = stream.hold_out_of_view;
@@ -189,6 +225,7 @@ int run_bench_stream(int argc, char** argv) {
     results["frames"] = script.frame_count();
     results["fps"] = script.fps;
     results["crf"] = o.codec.crf;
+    results["pixel_crf"] = pixel_crf;
     results["quantizer"] = o.codec.steady_quantizer ? "steady" : "adaptive";
     results["hold_out_of_view"] = o.hold_out_of_view;
 
@@ -253,10 +290,20 @@ int run_bench_stream(int argc, char** argv) {
     renderer.set_gi(&gi);
     // The pixel stream at its cheaper of the two quantizer models (the
     // lightmap's own, and x264's defaults for pictures): both are reported.
-    CodecOptions pixel_codec = o.codec, pixel_codec_other = o.codec;
+    CodecOptions pixel_codec = o.codec;
+    pixel_codec.crf = pixel_crf;
+    CodecOptions pixel_codec_other = pixel_codec;
     pixel_codec_other.steady_quantizer = !o.codec.steady_quantizer;
     FrameEncoder encoder(cw, ch, pixel_codec), encoder_other(cw, ch, pixel_codec_other);
     std::uint64_t pixel_bytes = 0, pixel_first_bytes = 0, other_bytes = 0, other_first_bytes = 0;
+    // What each codec does to the picture (display luminance SSIM against
+    // the unencoded picture, every frame): the decoded pixel streams, and
+    // the picture lit by the lightmap decoded at --crf.
+    [[maybe_unused]] double pixel_ssim = 0, other_ssim = 0, lightmap_ssim = 0;   // stay 0 without libavcodec
+#ifdef LC_HAVE_H264_DECODER
+    H264Decoder pixel_decoder, other_decoder;
+    auto decoded_gi = std::make_unique<LightmapGi>(through_codec(baker->read_lightmap(), o.codec));
+#endif
     std::size_t next_event = 0;
     for (int f = 0; f < script.frame_count(); ++f) {
         const double t = f / script.fps;
@@ -272,12 +319,25 @@ int run_bench_stream(int argc, char** argv) {
             renderer.set_lights(lights);
             baker->bake();
         }
-        const FloatImage frame = renderer.render(camera_of_pose(script.pose_at(t), scene), cw, ch);
+        const Camera view = camera_of_pose(script.pose_at(t), scene);
+        const FloatImage frame = renderer.render(view, cw, ch);
         const ByteImage display = to_display(frame);
-        const std::size_t size = encoder.encode(display, f == 0).size(), other = encoder_other.encode(display, f == 0).size();
+        const std::vector<std::uint8_t> au = encoder.encode(display, f == 0), au_other = encoder_other.encode(display, f == 0);
+        const std::size_t size = au.size(), other = au_other.size();
         if (f == 0) pixel_first_bytes = size, other_first_bytes = other;
         pixel_bytes += size;
         other_bytes += other;
+#ifdef LC_HAVE_H264_DECODER
+        if (changed) decoded_gi = std::make_unique<LightmapGi>(through_codec(baker->read_lightmap(), o.codec));
+        ByteImage decoded, decoded_other;
+        if (!pixel_decoder.decode(au, decoded) || !other_decoder.decode(au_other, decoded_other))
+            throw std::runtime_error("bench stream: a pixel frame decoded to no picture");
+        pixel_ssim += display_ssim(decoded, display) / script.frame_count();
+        other_ssim += display_ssim(decoded_other, display) / script.frame_count();
+        renderer.set_gi(decoded_gi.get());
+        lightmap_ssim += display_ssim(to_display(renderer.render(view, cw, ch)), display) / script.frame_count();
+        renderer.set_gi(&gi);
+#endif
     }
     const auto kbps = [&](std::uint64_t bytes) { return bytes * 8.0 / 1000.0 / seconds; };
     const char* model = o.codec.steady_quantizer ? "steady" : "adaptive";
@@ -290,7 +350,19 @@ int run_bench_stream(int argc, char** argv) {
     if (other_bytes < pixel_bytes) {
         pixel_bytes = other_bytes;
         pixel_first_bytes = other_first_bytes;
+        pixel_ssim = other_ssim;
     }
+#ifdef LC_HAVE_H264_DECODER
+    // Equal quality is what makes the two streams' bytes comparable.
+    results["picture_ssim_after_codec"] = {{"pixel_stream", pixel_ssim}, {"pixel_crf", pixel_crf},
+                                           {"lightmap_stream", lightmap_ssim}, {"lightmap_crf", o.codec.crf},
+                                           {"note", "mean over the walkthrough's frames of the display picture's luminance SSIM "
+                                                    "against the unencoded picture: the decoded pixel stream (the baseline's "
+                                                    "quantizer), and the picture lit by the lightmap decoded from a key frame "
+                                                    "(view layout)"}};
+    std::printf("what the codecs do to the picture (SSIM against the unencoded one): pixel stream %.4f (crf %g), "
+                "lightmap stream %.4f (crf %g)\n", pixel_ssim, pixel_crf, lightmap_ssim, o.codec.crf);
+#endif
     const double pixel_kbps = pixel_bytes * 8.0 / 1000.0 / seconds;
     results["lightmap_stream_kbps"] = lightmap_kbps;
     results["pixel_stream_kbps"] = pixel_kbps;

@@ -20,6 +20,9 @@
 #include "gi/update_scheduler.h"
 #include "gi/vrlm_marker.h"
 #include "streaming/lightmap_codec.h"
+#ifdef LC_HAVE_H264_DECODER
+#include "streaming/h264_decoder.h"
+#endif
 
 #include <nlohmann/json.hpp>
 
@@ -31,6 +34,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <stdexcept>
 
 namespace lc {
 namespace {
@@ -42,7 +46,7 @@ struct Setting {
     std::string group;   // "default", "voxels", "cones", "step", "bounces", "lightmap", "crf"
     int lightmap = 512, voxels = 128, cones = 6, bounces = 1;
     float step = ConeOptions{}.step;   // cone march step, fraction of the footprint
-    int crf = -1;        // >= 0: an encoder point (error of the quantised default lightmap)
+    int crf = -1;        // >= 0: an encoder point (error of the default lightmap as a client decodes it)
     std::string label() const {
         if (group == "crf") return cat("crf ", crf);
         if (group == "voxels") return cat(voxels, "^3");
@@ -60,8 +64,9 @@ struct Row {
     nlohmann::json stages = nlohmann::json::object();
     LightmapError err;
     std::vector<ClassError> class_err;   // per surface class, against the same reference
-    LightmapError codec_vs_vct;   // crf points: the quantised lightmap against the unquantised one
+    LightmapError codec_vs_vct;   // crf points: the decoded (or quantised) lightmap against the unencoded one
     double ssim_indirect = 0, ssim_combined = 0;
+    double codec_ssim_indirect = -1, codec_ssim_combined = -1;   // crf points: the decoded lightmap's view vs the unencoded one's
     double key_bytes = 0, p_bytes = 0, encode_ms = 0;
     std::size_t valid_texels = 0;
 };
@@ -81,6 +86,19 @@ FloatImage quantised(const FloatImage& lm, const ToneCurve& curve) {
                                          yuv.width / 2, yuv.width, yuv.height);
     return unpack_lightmap(back, curve);
 }
+
+#ifdef LC_HAVE_H264_DECODER
+constexpr bool kDecodes = true;
+// The lightmap as a client decodes this key frame: H.264, 4:2:0, 8 bits, the tone curve.
+FloatImage decoded_key_frame(const std::vector<std::uint8_t>& au, const ToneCurve& curve) {
+    H264Decoder decoder;
+    ByteImage rgb;
+    if (!decoder.decode(au, rgb)) throw std::runtime_error("bench sweep: the key frame decoded to no picture");
+    return unpack_lightmap(rgb, curve);
+}
+#else
+constexpr bool kDecodes = false;   // built without libavcodec: the quantised lightmap stands in
+#endif
 
 // The reference of one resolution: the --reference file (classes beside it
 // or derived from the scene), or traced through the cache.
@@ -125,8 +143,9 @@ int run_bench_sweep(int argc, char** argv) {
                    "up, down, vertical, interior, exterior, enclosed, not_enclosed) and\n"
                    "SSIM of a rendered view (indirect AOV and combined, diffuse part only: A = 0 in both) lit\n"
                    "by the point's lightmap against the same view lit by the reference. CRF points: bytes per\n"
-                   "key / P frame of the default lightmap and the error of the tone-curve + 8-bit + 4:2:0\n"
-                   "quantised lightmap WITHOUT the H.264 loss (the CLI has no H.264 decoder).\n"
+                   "key / P frame of the default lightmap, the error and SSIM of its key frame as a client decodes\n"
+                   "it (H.264 at that CRF, 4:2:0, 8 bits, the tone curve; in a build without libavcodec, the error\n"
+                   "of the quantised lightmap without the H.264 loss, the same for every CRF, and the default's SSIM).\n"
                    "Writes sweep.csv, sweep.json and pareto.svg (relative RMSE against full-update GPU time).");
     add_scene_options(args);
     add_gl_option(args);
@@ -227,6 +246,23 @@ int run_bench_sweep(int argc, char** argv) {
         const FloatImage ref_combined = renderer.render(camera, width, height);
         if (n == def.lightmap) write_image(out / "view_reference_indirect.png", ref_indirect, 2.0f);
 
+        // The view lit by `lm` (diffuse part only): indirect AOV and combined.
+        struct View {
+            FloatImage indirect, combined;
+        };
+        const auto render_view = [&](const FloatImage& lm) {
+            const LightmapGi gi(without_specular(lm));
+            renderer.set_gi(&gi);
+            View v;
+            renderer.set_output(RenderOutput::Indirect);
+            v.indirect = renderer.render(camera, width, height);
+            renderer.set_output(RenderOutput::Combined);
+            v.combined = renderer.render(camera, width, height);
+            renderer.set_gi(nullptr);
+            return v;
+        };
+        View default_view;
+
         FloatImage default_lm;
         FloatImage moved_lm;
         for (const Setting& s : settings) {
@@ -253,16 +289,13 @@ int run_bench_sweep(int argc, char** argv) {
             row.err = lightmap_error(lm, ref, mask);
             row.class_err = lightmap_error_by_class(lm, ref, mask, reference.classes);
             {
-                const LightmapGi gi(without_specular(lm));
-                renderer.set_gi(&gi);
-                renderer.set_output(RenderOutput::Indirect);
-                const FloatImage ind = renderer.render(camera, width, height);
-                renderer.set_output(RenderOutput::Combined);
-                const FloatImage comb = renderer.render(camera, width, height);
-                renderer.set_gi(nullptr);
-                row.ssim_indirect = ssim_luminance(ind, ref_indirect);
-                row.ssim_combined = ssim_luminance(comb, ref_combined);
-                if (s.group == "default") write_image(out / "view_default_indirect.png", ind, 2.0f);
+                View v = render_view(lm);
+                row.ssim_indirect = ssim_luminance(v.indirect, ref_indirect);
+                row.ssim_combined = ssim_luminance(v.combined, ref_combined);
+                if (s.group == "default") {
+                    write_image(out / "view_default_indirect.png", v.indirect, 2.0f);
+                    default_view = std::move(v);
+                }
             }
             // Camera-move frames through the scheduler, as a session runs them.
             UpdateScheduler scheduler({n, 64, 0, bo.specular == SpecularMode::View});
@@ -305,18 +338,33 @@ int run_bench_sweep(int argc, char** argv) {
                     co.crf = static_cast<float>(c.crf);
                     LightmapEncoder encoder(n, co, curve);
                     const auto te = Clock::now();
-                    r.key_bytes = encoder.encode(default_lm, true).size();
+                    const std::vector<std::uint8_t> key = encoder.encode(default_lm, true);
+                    r.key_bytes = key.size();
                     r.p_bytes = encoder.encode(moved_lm, false).size();
                     r.encode_ms = ms_since(te) / 2.0;
                     r.err = qerr;
                     r.class_err = qclass;
                     r.codec_vs_vct = qvct;
+#ifdef LC_HAVE_H264_DECODER
+                    const FloatImage decoded = decoded_key_frame(key, curve);
+                    r.err = lightmap_error(decoded, ref, mask);
+                    r.class_err = lightmap_error_by_class(decoded, ref, mask, reference.classes);
+                    r.codec_vs_vct = lightmap_error(decoded, default_lm, mask);
+                    const View v = render_view(decoded);
+                    r.ssim_indirect = ssim_luminance(v.indirect, ref_indirect);
+                    r.ssim_combined = ssim_luminance(v.combined, ref_combined);
+                    r.codec_ssim_indirect = ssim_luminance(v.indirect, default_view.indirect);
+                    r.codec_ssim_combined = ssim_luminance(v.combined, default_view.combined);
+                    write_image(out / cat("view_crf", c.crf, "_indirect.png"), v.indirect, 2.0f);
+#endif
                     r.full_wall += r.encode_ms;
                     r.full_cpu += r.encode_ms;
                     r.frame_cpu += r.encode_ms;
                     std::printf("%-44s key frame %8.0f B, P frame (camera move) %8.0f B, encode %.1f ms, "
-                                "quantisation rel. RMSE vs VCT %.4f (no H.264 loss)\n",
-                                c.label().c_str(), r.key_bytes, r.p_bytes, r.encode_ms, qvct.relative_rmse);
+                                "codec rel. RMSE vs the unencoded lightmap %.4f (%s), rel. RMSE vs the reference %.4f, SSIM indirect %.4f (vs the unencoded lightmap's view %.4f)\n",
+                                c.label().c_str(), r.key_bytes, r.p_bytes, r.encode_ms, r.codec_vs_vct.relative_rmse,
+                                kDecodes ? "decoded key frame" : "quantised, no H.264 loss", r.err.relative_rmse,
+                                r.ssim_indirect, r.codec_ssim_indirect);
                     rows.push_back(r);
                 }
             }
@@ -327,13 +375,14 @@ int run_bench_sweep(int argc, char** argv) {
     std::vector<double> xs, ys;
     for (const Row& r : rows) {
         xs.push_back(r.s.crf >= 0 ? 1e300 : r.full_gpu);   // the front is over GI settings
-        ys.push_back(r.err.relative_rmse);
+        ys.push_back(r.s.crf >= 0 ? 1e300 : r.err.relative_rmse);
     }
     const std::vector<std::size_t> front = pareto_front(xs, ys);
     std::ofstream csv(out / "sweep.csv");
     csv << "group,label,lightmap,voxels,cones,cone_step,bounces,crf,valid_texels,full_update_cpu_ms,full_update_gpu_ms,"
            "full_update_wall_ms,frame_cpu_ms,frame_gpu_ms,rmse,relative_rmse,rmse_noise_corrected,"
-           "relative_rmse_noise_corrected,mean_relative_error,bias,mean_ratio,mean_reference,mean_vct,ssim_indirect,ssim_combined,key_frame_bytes,p_frame_bytes,encode_ms,pareto\n";
+           "relative_rmse_noise_corrected,mean_relative_error,bias,mean_ratio,mean_reference,mean_vct,ssim_indirect,ssim_combined,key_frame_bytes,p_frame_bytes,encode_ms,"
+           "codec_relative_rmse,codec_ssim_indirect,codec_ssim_combined,pareto\n";
     nlohmann::json points = nlohmann::json::array();
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
@@ -344,7 +393,12 @@ int run_bench_sweep(int argc, char** argv) {
             << "," << r.err.rmse_noise_corrected << "," << r.err.relative_rmse_noise_corrected << ","
             << r.err.mean_relative << "," << r.err.bias << "," << r.err.mean_ratio << "," << r.err.mean_reference << "," << r.err.mean_test
             << "," << r.ssim_indirect << "," << r.ssim_combined << "," << r.key_bytes << "," << r.p_bytes << ","
-            << r.encode_ms << "," << (on_front ? 1 : 0) << "\n";
+            << r.encode_ms << ",";
+        if (r.s.crf >= 0) csv << r.codec_vs_vct.relative_rmse;   // empty for GI points
+        csv << ",";
+        if (r.codec_ssim_indirect >= 0) csv << r.codec_ssim_indirect << "," << r.codec_ssim_combined;
+        else csv << ",";
+        csv << "," << (on_front ? 1 : 0) << "\n";
         nlohmann::json p = {{"group", r.s.group}, {"label", r.s.label()}, {"lightmap", r.s.lightmap},
                             {"voxels", r.s.voxels}, {"cones", r.s.cones}, {"cone_step", r.s.step},
                             {"bounces", r.s.bounces}, {"valid_texels", r.valid_texels},
@@ -360,8 +414,11 @@ int run_bench_sweep(int argc, char** argv) {
             p["key_frame_bytes"] = r.key_bytes;
             p["p_frame_bytes"] = r.p_bytes;
             p["encode_ms"] = r.encode_ms;
-            p["quantisation_error_vs_vct"] = lightmap_error_json(r.codec_vs_vct);
-            p["note"] = "error: tone curve + 8-bit + 4:2:0 without H.264 loss (no decoder in the CLI); the same for every crf";
+            p["codec_error_vs_vct"] = lightmap_error_json(r.codec_vs_vct);
+            if (kDecodes) p["codec_ssim_vs_vct"] = {{"indirect", r.codec_ssim_indirect}, {"combined", r.codec_ssim_combined}};
+            p["note"] = kDecodes ? "error: the key frame as a client decodes it (H.264, 4:2:0, 8 bits, the tone curve)"
+                                 : "error: tone curve + 8-bit + 4:2:0 without H.264 loss (built without libavcodec); "
+                                   "the same for every crf";
         }
         points.push_back(p);
     }
@@ -393,7 +450,7 @@ int run_bench_sweep(int argc, char** argv) {
     plot.y_label = "relative RMSE against the path-traced reference";
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
-        if (r.s.crf >= 0) continue;   // same time and error as the default, listed in the CSV
+        if (r.s.crf >= 0) continue;   // the default's GI time (error: the codec's, in the CSV)
         plot.points.push_back({r.s.group == "default" ? "default" : r.s.group,
                                r.s.group == "default" ? "default" : r.s.label(), r.full_gpu, r.err.relative_rmse,
                                r.s.group == "default"});
