@@ -33,7 +33,7 @@ add_executable(lightcast
   lightcast/cmd_bench_pixel.cpp
 )
 target_link_libraries(lightcast PRIVATE lc_cli)
-if(TARGET lc_h264_decoder)   # bench sweep scores the decoded lightmap (streaming/CMakeLists.txt)
+if(TARGET lc_h264_decoder)   # bench sweep and bench stream score what the codec loses (streaming/CMakeLists.txt)
   target_link_libraries(lightcast PRIVATE lc_h264_decoder)
 endif()
 target_compile_definitions(lightcast PRIVATE LIGHTCAST_WEB_DIR="${CMAKE_SOURCE_DIR}/web"

@@ -21,7 +21,8 @@ target_link_libraries(lc_streaming PUBLIC lc_engine lc_protocol PkgConfig::X264 
 
 # h264_decoder: libavcodec, optional (the tests require it; the server and
 # ./scripts/run do not): where it is missing, `bench sweep` scores the
-# lightmap quantised by the frame layout without the H.264 loss.
+# lightmap quantised by the frame layout without the H.264 loss, and `bench
+# stream` reports no picture SSIM after the codecs.
 pkg_check_modules(AVCODEC IMPORTED_TARGET GLOBAL libavcodec libavutil)
 if(AVCODEC_FOUND)
   add_library(lc_h264_decoder STATIC h264_decoder.cpp)

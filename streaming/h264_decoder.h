@@ -2,7 +2,8 @@
 // in, RGB out through the codec's own BT.709 full-range conversion
 // (yuv420_to_rgb), as a client would see the frame. Built only where
 // libavcodec is installed (LC_HAVE_H264_DECODER): the tests need it, and
-// `bench sweep` uses it to score the decoded lightmap; the server does not.
+// `bench sweep` and `bench stream` use it to score what the codec loses; the
+// server does not.
 #pragma once
 
 #include "streaming/lightmap_codec.h"

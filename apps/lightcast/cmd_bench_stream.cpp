@@ -159,7 +159,9 @@ int run_bench_stream(int argc, char** argv) {
                    "Runs a walkthrough (camera motion, a light change, stillness) against an in-process\n"
                    "server over real 127.0.0.1 sockets and reports the lightmap stream's bitrate against\n"
                    "pixel streaming: the same walkthrough rendered with lightmap GI at --client-size and\n"
-                   "encoded with the same x264 settings. Then the server time per frame with each client\n"
+                   "encoded with the same x264 settings (its CRF: --pixel-crf), and what each codec does to the\n"
+                   "picture a viewer sees (SSIM against the unencoded picture; in a build with libavcodec), which\n"
+                   "is what makes the two streams' bytes comparable. Then the server time per frame with each client\n"
                    "count of --clients (each client moves its own camera), per stream mode, and each mode's\n"
                    "stream (whole walkthrough, steady, while only cameras move). Writes results.json.");
     add_scene_options(args);
