@@ -15,8 +15,6 @@
 
 namespace lc {
 
-namespace {
-// The non-empty items of "a,b,,c".
 std::vector<std::string> comma_items(const std::string& value) {
     std::vector<std::string> out;
     std::istringstream in(value);
@@ -24,7 +22,6 @@ std::vector<std::string> comma_items(const std::string& value) {
         if (!item.empty()) out.push_back(item);
     return out;
 }
-}  // namespace
 
 std::vector<int> parse_int_list(const std::string& flag, const std::string& value, int min, int max) {
     std::vector<int> out;

@@ -14,6 +14,8 @@
 
 namespace lc {
 
+// The non-empty items of "a,b,,c": every list flag's split.
+std::vector<std::string> comma_items(const std::string& value);
 // "64,128,256" -> {64, 128, 256}; throws UsageError naming the flag.
 std::vector<int> parse_int_list(const std::string& flag, const std::string& value, int min, int max);
 // "0.75,1" -> {0.75, 1}, each in [min, max]; throws UsageError naming the flag.

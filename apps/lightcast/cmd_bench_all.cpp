@@ -26,14 +26,6 @@ struct SceneJob {
     std::vector<std::string> flags;   // lights and camera
 };
 
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> out;
-    std::istringstream in(s);
-    std::string item;
-    while (std::getline(in, item, ',')) if (!item.empty()) out.push_back(item);
-    return out;
-}
-
 nlohmann::json read_json(const std::filesystem::path& p) {
     std::ifstream in(p);
     if (!in) return nullptr;
@@ -156,10 +148,10 @@ int run_bench_all(int argc, char** argv) {
             jobs.push_back({"cornell-box", p.string(), {"--no-default-light"}});
     }
     std::vector<std::string> only = quick ? std::vector<std::string>{"cornell"} : std::vector<std::string>{};
-    if (auto o = args.get("--only-scenes")) only = split(*o);
+    if (auto o = args.get("--only-scenes")) only = comma_items(*o);
     if (!only.empty())
         std::erase_if(jobs, [&](const SceneJob& j) { return std::find(only.begin(), only.end(), j.name) == only.end(); });
-    const std::vector<std::string> benches = split(args.require("--benches"));
+    const std::vector<std::string> benches = comma_items(args.require("--benches"));
     for (const std::string& b : benches)
         if (b != "views" && b != "sweep" && b != "vrlm" && b != "stream")
             throw UsageError("--benches: unknown benchmark '" + b + "' (views, sweep, vrlm, stream)");

@@ -5,6 +5,7 @@
 // stage does: the forward pass with direct light and per-pixel cones into a
 // float target, to glFinish; voxelization and injection happen once before.
 #include "apps/common/cli_args.h"
+#include "apps/common/experiments.h"
 #include "apps/common/gi_setup.h"
 #include "apps/common/scene_setup.h"
 #include "apps/lightcast/commands.h"
@@ -23,16 +24,6 @@
 
 namespace lc {
 namespace {
-
-std::vector<std::string> comma_list(const std::string& s) {
-    std::vector<std::string> out;
-    for (std::size_t start = 0; start <= s.size();) {
-        const std::size_t end = std::min(s.find(',', start), s.size());
-        if (end > start) out.push_back(s.substr(start, end - start));
-        start = end + 1;
-    }
-    return out;
-}
 
 double median(std::vector<double> v) {
     if (v.empty()) return 0.0;
@@ -81,10 +72,8 @@ int run_bench_pixel(int argc, char** argv) {
     const std::filesystem::path out = args.require("--out");
     const int frames = parse_int("--frames", args.require("--frames"), 1, 1000);
     std::vector<std::pair<int, int>> sizes;
-    for (const std::string& s : comma_list(args.require("--sizes"))) sizes.push_back(parse_size("--sizes", s));
-    std::vector<int> voxel_list;
-    for (const std::string& v : comma_list(args.require("--voxel-list")))
-        voxel_list.push_back(parse_int("--voxel-list", v, 8, 512));
+    for (const std::string& s : comma_items(args.require("--sizes"))) sizes.push_back(parse_size("--sizes", s));
+    const std::vector<int> voxel_list = parse_int_list("--voxel-list", args.require("--voxel-list"), 8, 512);
     std::filesystem::create_directories(out);
 
     Scene scene = load_scene_from_args(args);

@@ -22,7 +22,6 @@
 #include <cstdio>
 #include <fstream>
 #include <numeric>
-#include <sstream>
 
 namespace lc {
 namespace {
@@ -199,12 +198,7 @@ int run_bench_stream(int argc, char** argv) {
     const int move = parse_int("--move-frames", args.require("--move-frames"), 2, 100000);
     const int idle = parse_int("--idle-frames", args.require("--idle-frames"), 1, 100000);
     const auto [cw, ch] = parse_size("--client-size", args.require("--client-size"));
-    std::vector<int> client_counts;
-    {
-        std::istringstream in(args.require("--clients"));
-        std::string item;
-        while (std::getline(in, item, ',')) client_counts.push_back(parse_int("--clients", item, 1, 1000));
-    }
+    const std::vector<int> client_counts = parse_int_list("--clients", args.require("--clients"), 1, 1000);
     const std::filesystem::path out = args.require("--out");
     std::filesystem::create_directories(out);
     o.network.port = 0;
@@ -233,14 +227,10 @@ int run_bench_stream(int argc, char** argv) {
 
     // Server time with 1, 8, 32 clients, per stream mode; the bitrate from the first run.
     std::vector<std::string> modes;
-    {
-        std::istringstream in(args.require("--streams"));
-        std::string item;
-        while (std::getline(in, item, ',')) {
-            if (item != "per-client" && item != "shared" && item != "directional")
-                throw UsageError("--streams " + item + ": expected per-client, shared or directional");
-            modes.push_back(item);
-        }
+    for (const std::string& item : comma_items(args.require("--streams"))) {
+        if (item != "per-client" && item != "shared" && item != "directional")
+            throw UsageError("--streams " + item + ": expected per-client, shared or directional");
+        modes.push_back(item);
     }
     // --specular directional: its one stream beside the view modes' two.
     if (o.bake.specular == SpecularMode::Directional && std::find(modes.begin(), modes.end(), "directional") == modes.end())
