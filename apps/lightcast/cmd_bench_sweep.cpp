@@ -361,10 +361,13 @@ int run_bench_sweep(int argc, char** argv) {
                     r.full_cpu += r.encode_ms;
                     r.frame_cpu += r.encode_ms;
                     std::printf("%-44s key frame %8.0f B, P frame (camera move) %8.0f B, encode %.1f ms, "
-                                "codec rel. RMSE vs the unencoded lightmap %.4f (%s), rel. RMSE vs the reference %.4f, SSIM indirect %.4f (vs the unencoded lightmap's view %.4f)\n",
+                                "codec rel. RMSE vs the unencoded lightmap %.4f (%s), rel. RMSE vs the reference %.4f",
                                 c.label().c_str(), r.key_bytes, r.p_bytes, r.encode_ms, r.codec_vs_vct.relative_rmse,
-                                kDecodes ? "decoded key frame" : "quantised, no H.264 loss", r.err.relative_rmse,
-                                r.ssim_indirect, r.codec_ssim_indirect);
+                                kDecodes ? "decoded key frame" : "quantised, no H.264 loss", r.err.relative_rmse);
+                    if (kDecodes)
+                        std::printf(", SSIM indirect %.4f (vs the unencoded lightmap's view %.4f)", r.ssim_indirect,
+                                    r.codec_ssim_indirect);
+                    std::printf("\n");
                     rows.push_back(r);
                 }
             }
