@@ -42,4 +42,8 @@ private:
     AVPacket* packet_ = nullptr;
 };
 
+// The lightmap a client gets from this key frame (an access unit of
+// LightmapEncoder with `curve`): decoded by a fresh decoder, unpacked.
+FloatImage decoded_key_frame(const std::vector<std::uint8_t>& key_frame, const ToneCurve& curve);
+
 }  // namespace lc

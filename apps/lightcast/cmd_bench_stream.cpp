@@ -44,11 +44,7 @@ double display_ssim(const ByteImage& test, const ByteImage& reference) {
 FloatImage through_codec(const FloatImage& lightmap, const CodecOptions& codec) {
     const ToneCurve curve = fit_tone_curve(lightmap);
     LightmapEncoder encoder(lightmap.width, codec, curve);
-    H264Decoder decoder;
-    ByteImage rgb;
-    if (!decoder.decode(encoder.encode(lightmap, true), rgb))
-        throw std::runtime_error("bench stream: the lightmap's key frame decoded to no picture");
-    return unpack_lightmap(rgb, curve);
+    return decoded_key_frame(encoder.encode(lightmap, true), curve);
 }
 #endif
 

@@ -77,6 +77,11 @@ double sum_ms(const std::map<std::string, StageTime>& stages, bool gpu) {
     return t;
 }
 
+#ifdef LC_HAVE_H264_DECODER
+constexpr bool kDecodes = true;   // CRF points: the key frame as a client decodes it (decoded_key_frame)
+#else
+constexpr bool kDecodes = false;   // built without libavcodec: the quantised lightmap stands in
+
 // The lightmap as the client gets it without H.264 loss: tone curve, 8 bits,
 // BT.709 4:2:0 and back.
 FloatImage quantised(const FloatImage& lm, const ToneCurve& curve) {
@@ -86,18 +91,6 @@ FloatImage quantised(const FloatImage& lm, const ToneCurve& curve) {
                                          yuv.width / 2, yuv.width, yuv.height);
     return unpack_lightmap(back, curve);
 }
-
-#ifdef LC_HAVE_H264_DECODER
-constexpr bool kDecodes = true;
-// The lightmap as a client decodes this key frame: H.264, 4:2:0, 8 bits, the tone curve.
-FloatImage decoded_key_frame(const std::vector<std::uint8_t>& au, const ToneCurve& curve) {
-    H264Decoder decoder;
-    ByteImage rgb;
-    if (!decoder.decode(au, rgb)) throw std::runtime_error("bench sweep: the key frame decoded to no picture");
-    return unpack_lightmap(rgb, curve);
-}
-#else
-constexpr bool kDecodes = false;   // built without libavcodec: the quantised lightmap stands in
 #endif
 
 // The reference of one resolution: the --reference file (classes beside it
@@ -326,10 +319,13 @@ int run_bench_sweep(int argc, char** argv) {
                 // The encoder points: the default lightmap through the stream's codec.
                 const Row d = rows.back();   // a copy: rows grows below
                 const ToneCurve curve = fit_tone_curve(default_lm);
+#ifndef LC_HAVE_H264_DECODER
+                // No decoder: every CRF point gets the quantised lightmap's error.
                 const FloatImage q = quantised(default_lm, curve);
                 const LightmapError qerr = lightmap_error(q, ref, mask);
                 const std::vector<ClassError> qclass = lightmap_error_by_class(q, ref, mask, reference.classes);
                 const LightmapError qvct = lightmap_error(q, default_lm, mask);
+#endif
                 for (const Setting& c : settings) {
                     if (c.crf < 0) continue;
                     Row r = d;
@@ -342,10 +338,11 @@ int run_bench_sweep(int argc, char** argv) {
                     r.key_bytes = key.size();
                     r.p_bytes = encoder.encode(moved_lm, false).size();
                     r.encode_ms = ms_since(te) / 2.0;
+#ifndef LC_HAVE_H264_DECODER
                     r.err = qerr;
                     r.class_err = qclass;
                     r.codec_vs_vct = qvct;
-#ifdef LC_HAVE_H264_DECODER
+#else
                     const FloatImage decoded = decoded_key_frame(key, curve);
                     r.err = lightmap_error(decoded, ref, mask);
                     r.class_err = lightmap_error_by_class(decoded, ref, mask, reference.classes);
