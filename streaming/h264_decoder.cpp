@@ -62,11 +62,11 @@ bool H264Decoder::decode(const std::vector<std::uint8_t>& au, ByteImage& rgb) {
     return true;
 }
 
-FloatImage decoded_key_frame(const std::vector<std::uint8_t>& key_frame, const ToneCurve& curve) {
+FloatImage decoded_key_frame(const std::vector<std::uint8_t>& key_frame, const ToneCurve& curve, FloatImage* direction) {
     H264Decoder decoder;
     ByteImage rgb;
     if (!decoder.decode(key_frame, rgb)) throw std::runtime_error("decoded_key_frame: the key frame gave no picture");
-    return unpack_lightmap(rgb, curve);
+    return unpack_lightmap(rgb, curve, direction);
 }
 
 }  // namespace lc

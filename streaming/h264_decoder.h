@@ -43,7 +43,9 @@ private:
 };
 
 // The lightmap a client gets from this key frame (an access unit of
-// LightmapEncoder with `curve`): decoded by a fresh decoder, unpacked.
-FloatImage decoded_key_frame(const std::vector<std::uint8_t>& key_frame, const ToneCurve& curve);
+// LightmapEncoder with `curve`): decoded by a fresh decoder, unpacked; with
+// `direction`, as the directional_l1 layout (the gradient goes there).
+FloatImage decoded_key_frame(const std::vector<std::uint8_t>& key_frame, const ToneCurve& curve,
+                             FloatImage* direction = nullptr);
 
 }  // namespace lc

@@ -305,6 +305,7 @@ struct FrameEncoder::Impl {
     x264_picture_t pic{};
     std::string last_error;
     int keyint = 0;
+    std::vector<float> qp_offsets;   // per macroblock, raster order; empty: none
     ~Impl() {
         if (enc) x264_encoder_close(enc);
     }
@@ -314,6 +315,9 @@ struct FrameEncoder::Impl {
 };
 
 FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options)
+    : FrameEncoder(width, height, options, RightPartQp{}) {}
+
+FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options, RightPartQp right_part)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
     if (width < 16 || height < 16 || width % 2 || height % 2 || width > 8192 || height > 8192)
         throw std::runtime_error("lightmap codec: frame " + std::to_string(width) + "x" + std::to_string(height) +
@@ -323,6 +327,9 @@ FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options)
     if (options.bitrate_kbps < 0) throw std::runtime_error("lightmap codec: bitrate_kbps must be >= 0");
     if (options.bitrate_kbps == 0 && !(options.crf >= 0.0f && options.crf <= 51.0f))
         throw std::runtime_error("lightmap codec: crf " + std::to_string(options.crf) + " must be in 0..51");
+    if (!(right_part.qp_offset >= -51.0f && right_part.qp_offset <= 51.0f))
+        throw std::runtime_error("lightmap codec: quantizer offset " + std::to_string(right_part.qp_offset) +
+                                 " must be in -51..51");
 
     x264_param_t p;
     const char* preset = options.preset ? options.preset : "veryfast";
@@ -386,6 +393,20 @@ FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options)
             p.rc.i_aq_mode = X264_AQ_NONE;
         }
     }
+    if (right_part.qp_offset != 0.0f) {
+        const int mb_w = (width_ + 15) / 16, mb_h = (height_ + 15) / 16;
+        impl_->qp_offsets.assign(std::size_t(mb_w) * mb_h, 0.0f);
+        for (int y = 0; y < mb_h; ++y)
+            for (int x = 0; x < mb_w; ++x)
+                if (16 * x >= right_part.from_x) impl_->qp_offsets[std::size_t(y) * mb_w + x] = right_part.qp_offset;
+        // x264 takes per-macroblock offsets only with AQ on, and turns AQ off
+        // at strength 0: at 0.001 its own offsets stay under 0.02 QP, so the
+        // steady quantizer stays steady.
+        if (p.rc.i_aq_mode == X264_AQ_NONE) {
+            p.rc.i_aq_mode = X264_AQ_VARIANCE;
+            p.rc.f_aq_strength = 0.001f;
+        }
+    }
     if (x264_param_apply_profile(&p, "high") < 0) throw std::runtime_error(impl_->why("x264 rejected profile high"));
 
     impl_->keyint = options.keyint;
@@ -425,7 +446,8 @@ LightmapEncoder::LightmapEncoder(int lightmap_size, const CodecOptions& options,
     : size_(checked_lightmap_size(lightmap_size, curve)),
       curve_(curve),
       layout_(layout),
-      encoder_(2 * lightmap_size, lightmap_size, options) {}
+      encoder_(2 * lightmap_size, lightmap_size, options,
+               {lightmap_size, layout == FrameLayout::DirectionalL1 ? options.direction_qp_offset : 0.0f}) {}
 
 LightmapEncoder::~LightmapEncoder() = default;
 
@@ -466,6 +488,8 @@ std::vector<std::uint8_t> FrameEncoder::encode(const ByteImage& frame, bool forc
     }
     pic.i_type = (force_key || frames_ == 0) ? X264_TYPE_IDR : X264_TYPE_AUTO;
     pic.i_pts = frames_;
+    pic.prop.quant_offsets = impl_->qp_offsets.empty() ? nullptr : impl_->qp_offsets.data();
+    pic.prop.quant_offsets_free = nullptr;
 
     x264_nal_t* nals = nullptr;
     int count = 0;

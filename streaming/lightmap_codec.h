@@ -119,6 +119,11 @@ struct CodecOptions {
     // sending an unchanged lightmap again cost 15-38 KB a frame instead of
     // 26 B (docs/codec.md). false: x264's defaults (pictures, pixel streaming).
     bool steady_quantizer = true;
+    // directional_l1 only: added to the quantizer of the gradient half's
+    // macroblocks (6 = twice the quantizer step). The gradient only tilts a
+    // rough specular lobe, and at one quantizer it cost more bits than RGB
+    // (docs/codec.md, "The gradient's quantizer").
+    float direction_qp_offset = 0.0f;
 };
 
 // The VUI tags written into the SPS (H.273 code points).
@@ -140,6 +145,13 @@ int h264_level_for(int width, int height, int fps);
 class FrameEncoder {
 public:
     FrameEncoder(int width, int height, const CodecOptions& options = {});
+    // Same, with `qp_offset` added to the quantizer of every macroblock that
+    // lies wholly at x >= from_x (a frame's right part coded coarser or finer).
+    struct RightPartQp {
+        int from_x = 0;
+        float qp_offset = 0.0f;
+    };
+    FrameEncoder(int width, int height, const CodecOptions& options, RightPartQp right_part);
     ~FrameEncoder();
     FrameEncoder(const FrameEncoder&) = delete;
     FrameEncoder& operator=(const FrameEncoder&) = delete;

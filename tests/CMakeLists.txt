@@ -123,9 +123,14 @@ cli_test(bench.pixel ok "per-pixel VCT 64x48, 16\\^3 voxels: [0-9.]+ ms with the
 cli_test(bench.vrlm ok "camera only .*idle marked texels 0"
          ${LC} bench vrlm --lightmap 64 --voxels 32 --client-size 96x54 --move-frames 6 --idle-frames 3
          --share-frames 12 --fill-rows 32 --out ${CLI_OUT}/bench-vrlm)
-cli_test(bench.stream ok "what the codecs do to the picture \\(SSIM against the unencoded one\\): pixel stream [01]\\.[0-9]+ \\(crf 18\\), lightmap stream [01]\\.[0-9]+ \\(crf 18\\).*lightmap stream .* kbit/s.*server time per frame with 2 client"
+cli_test(bench.stream ok "what the codecs do to the picture \\(SSIM against the unencoded one\\): pixel stream [01]\\.[0-9]+ \\(crf 18\\), lightmap stream [01]\\.[0-9]+ \\(crf 18, view layout\\).*lightmap stream .* kbit/s.*server time per frame with 2 client"
          ${LC} bench stream --lightmap 64 --voxels 32 --move-frames 4 --idle-frames 2 --clients 1,2
          --client-size 96x54 --out ${CLI_OUT}/bench-stream)
+# Directional: the pictures' specular from the decoded gradient, its half coded coarser.
+cli_test(bench.stream-directional ok "lightmap stream [01]\\.[0-9]+ \\(crf 18, directional layout\\).*directional streams: [0-9]+ kbit/s"
+         ${LC} bench stream --lightmap 64 --voxels 32 --move-frames 4 --idle-frames 2 --clients 1 --streams directional
+         --specular directional --direction-qp 6 --client-size 96x54 --out ${CLI_OUT}/bench-stream-directional)
+cli_test(error.direction-qp fail "--direction-qp must be in -51..51" ${LC} serve --direction-qp 70)
 cli_test(error.hold-out-of-view fail "--hold-out-of-view must be on or off" ${LC} serve --hold-out-of-view maybe)
 cli_test(error.pixel-crf fail "--crf and --pixel-crf take x264 CRF values 0..51"
          ${LC} bench stream --pixel-crf 60 --out ${CLI_OUT}/x)

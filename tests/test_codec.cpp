@@ -19,6 +19,7 @@ extern "C" {
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -322,6 +323,64 @@ TEST_CASE("the steady quantizer: re-sending a lightmap after a large change cost
     CHECK(repeat_bytes[0] * 4 < repeat_bytes[1]);
     // What the steady quantizer does not re-send it sent with the change.
     CHECK(psnr_after_change[0] > psnr_after_change[1]);
+}
+
+TEST_CASE("the gradient half's quantizer offset codes u coarser and leaves RGB as it was", "[codec]") {
+    // directional_l1 with --direction-qp: the right half's macroblocks get a
+    // coarser quantizer, the RGB half keeps its own.
+    const int n = 128;
+    const ToneCurve curve;
+    const FloatImage lm = synthetic_lightmap(n);
+    FloatImage direction;
+    direction.width = direction.height = n;
+    direction.rgba.resize(std::size_t(n) * n * 4);
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const float u = (x + 0.5f) / n, v = (y + 0.5f) / n;
+            float* d = direction.at(x, y);
+            // Smooth, with texel-scale ripple like the cones' noise.
+            d[0] = 1.5f * std::sin(5.0f * u) + 0.3f * std::sin(1.7f * float(x * y % 13));
+            d[1] = -1.0f + 2.0f * v + 0.3f * std::cos(2.3f * float((x + 3 * y) % 11));
+            d[2] = 0.8f * u * v - 0.4f;
+        }
+    const ByteImage target = pack_lightmap(lm, curve, &direction);
+    const auto half = [&](const ByteImage& img, bool right) {
+        ByteImage h;
+        h.width = n;
+        h.height = n;
+        h.rgba.resize(std::size_t(n) * n * 4);
+        for (int y = 0; y < n; ++y)
+            std::memcpy(&h.rgba[std::size_t(y) * n * 4], &img.rgba[(std::size_t(y) * img.width + (right ? n : 0)) * 4],
+                        std::size_t(n) * 4);
+        return h;
+    };
+    std::size_t bytes[2];
+    double psnr_rgb[2], psnr_u[2];
+    for (int i = 0; i < 2; ++i) {
+        CodecOptions options;
+        options.direction_qp_offset = i == 0 ? 0.0f : 12.0f;
+        LightmapEncoder enc(n, options, curve, FrameLayout::DirectionalL1);
+        const auto au = enc.encode(lm, &direction, true);
+        Decoder dec;
+        ByteImage decoded;
+        REQUIRE(dec.decode(au, decoded));
+        bytes[i] = au.size();
+        psnr_rgb[i] = psnr_rgb8(half(target, false), half(decoded, false));
+        psnr_u[i] = psnr_rgb8(half(target, true), half(decoded, true));
+        std::printf("[codec] directional key frame, gradient quantizer +%.0f: %zu bytes, PSNR RGB half %.2f dB, "
+                    "gradient half %.2f dB\n", double(options.direction_qp_offset), bytes[i], psnr_rgb[i], psnr_u[i]);
+    }
+    CHECK(bytes[1] < bytes[0] * 3 / 4);
+    CHECK(psnr_u[1] < psnr_u[0] - 0.5);
+    CHECK(std::abs(psnr_rgb[1] - psnr_rgb[0]) < 0.5);
+
+    // The view layout has no gradient half: the offset changes nothing.
+    CodecOptions offset;
+    offset.direction_qp_offset = 12.0f;
+    LightmapEncoder plain(n, {}, curve), with_offset(n, offset, curve);
+    CHECK(plain.encode(lm, true) == with_offset.encode(lm, true));
+    offset.direction_qp_offset = 60.0f;
+    CHECK_THROWS_WITH(LightmapEncoder(n, offset, curve, FrameLayout::DirectionalL1), Catch::Contains("-51..51"));
 }
 
 TEST_CASE("a charted lightmap with hard borders", "[codec]") {

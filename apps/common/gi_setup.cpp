@@ -139,11 +139,21 @@ void add_stream_options(ArgParser& args) {
         .option("--quantizer", "steady|adaptive",
                 "with --crf: steady = every frame at one quantizer (x264 qcomp 1, no adaptive quantization), so\n"
                 "a frame that changes little costs little; adaptive = x264's defaults for pictures, which\n"
-                "spend the frames after a large change refining it (docs/codec.md)", "steady");
+                "spend the frames after a large change refining it (docs/codec.md)", "steady")
+        .option("--direction-qp", "D",
+                "with --specular directional: added to the quantizer of the gradient half of the frame\n"
+                "(-51..51; +6 doubles its quantizer step): fewer bytes for a coarser specular tilt\n"
+                "(docs/codec.md, \"The gradient's quantizer\")", "0");
 }
 
 StreamChoices stream_choices_from_args(const ArgParser& args) {
-    return {either(args, "--hold-out-of-view", "on", "off"), either(args, "--quantizer", "steady", "adaptive")};
+    StreamChoices s;
+    s.hold_out_of_view = either(args, "--hold-out-of-view", "on", "off");
+    s.steady_quantizer = either(args, "--quantizer", "steady", "adaptive");
+    s.direction_qp_offset = parse_float("--direction-qp", args.require("--direction-qp"));
+    if (!(s.direction_qp_offset >= -51.0f && s.direction_qp_offset <= 51.0f))
+        throw UsageError("--direction-qp must be in -51..51");
+    return s;
 }
 
 ServerRefine server_refine_from_args(const ArgParser& args) {

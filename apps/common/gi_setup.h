@@ -7,6 +7,7 @@
 #include "gi/lightmap_baker.h"
 #include "gi/lightmap_refiner.h"
 #include "gi/reference_tracer.h"
+#include "streaming/lightmap_codec.h"
 
 #include <nlohmann/json.hpp>
 
@@ -32,11 +33,18 @@ void add_server_refine_options(ArgParser& args);
 ServerRefine server_refine_from_args(const ArgParser& args);
 
 // What a server streams: --hold-out-of-view on|off (RenderServerOptions::
-// hold_out_of_view: while a light change settles) and --quantizer
-// steady|adaptive (CodecOptions::steady_quantizer).
+// hold_out_of_view: while a light change settles), --quantizer
+// steady|adaptive (CodecOptions::steady_quantizer) and --direction-qp D
+// (CodecOptions::direction_qp_offset).
 struct StreamChoices {
     bool hold_out_of_view = true;
     bool steady_quantizer = true;
+    float direction_qp_offset = 0.0f;
+    // Sets the codec's two; the hold is the server's.
+    void apply_to(CodecOptions& codec) const {
+        codec.steady_quantizer = steady_quantizer;
+        codec.direction_qp_offset = direction_qp_offset;
+    }
 };
 void add_stream_options(ArgParser& args);
 StreamChoices stream_choices_from_args(const ArgParser& args);

@@ -39,12 +39,24 @@ double display_ssim(const ByteImage& test, const ByteImage& reference) {
     return ssim_of_luminance(lum(test), lum(reference), test.width, test.height);
 }
 
-// The lightmap as a client decodes it from a key frame at `codec` (view
-// layout: RGB and A).
-FloatImage through_codec(const FloatImage& lightmap, const CodecOptions& codec) {
+// The lightmap as a client decodes it from a key frame at `codec`: the view
+// layout (RGB and A), or with `direction` the directional one (RGB and the
+// gradient, decoded into `decoded_direction`).
+FloatImage through_codec(const FloatImage& lightmap, const FloatImage* direction, const CodecOptions& codec,
+                         FloatImage* decoded_direction) {
     const ToneCurve curve = fit_tone_curve(lightmap);
-    LightmapEncoder encoder(lightmap.width, codec, curve);
-    return decoded_key_frame(encoder.encode(lightmap, true), curve);
+    LightmapEncoder encoder(lightmap.width, codec, curve,
+                            direction ? FrameLayout::DirectionalL1 : FrameLayout::RgbLeftAlphaRight);
+    return decoded_key_frame(encoder.encode(lightmap, direction, true), curve, direction ? decoded_direction : nullptr);
+}
+
+// The GI of a picture lit by the baker's lightmap as a client decodes it.
+std::unique_ptr<LightmapGi> decoded_gi_of(const LightmapBaker& baker, const CodecOptions& codec) {
+    if (!baker.directional()) return std::make_unique<LightmapGi>(through_codec(baker.read_lightmap(), nullptr, codec, nullptr));
+    const FloatImage direction = baker.read_texture(baker.direction());
+    FloatImage decoded_direction;
+    const FloatImage decoded = through_codec(baker.read_lightmap(), &direction, codec, &decoded_direction);
+    return std::make_unique<LightmapGi>(decoded, decoded_direction);
 }
 #endif
 
@@ -189,7 +201,7 @@ int run_bench_stream(int argc, char** argv) {
     if (!(o.codec.crf >= 0 && o.codec.crf <= 51) || !(pixel_crf >= 0 && pixel_crf <= 51))
         throw UsageError("--crf and --pixel-crf take x264 CRF values 0..51");
     const StreamChoices stream = stream_choices_from_args(args);
-    o.codec.steady_quantizer = stream.steady_quantizer;
+    stream.apply_to(o.codec);
     o.hold_out_of_view = stream.hold_out_of_view;
     const int move = parse_int("--move-frames", args.require("--move-frames"), 2, 100000);
     const int idle = parse_int("--idle-frames", args.require("--idle-frames"), 1, 100000);
@@ -272,9 +284,14 @@ int run_bench_stream(int argc, char** argv) {
     GpuScene gpu(scene);
     DirectRenderer renderer(gpu, {1024});
     std::vector<Light> lights = scene.lights;
-    auto baker = std::make_unique<LightmapBaker>(gpu, renderer.lights(), o.bake);
+    // With a directional stream in the run, the pictures show its specular
+    // (each client's own eye from the gradient), else the view mode's A.
+    const bool directional_pictures = std::find(modes.begin(), modes.end(), "directional") != modes.end();
+    BakeOptions picture_bake = o.bake;
+    picture_bake.specular = directional_pictures ? SpecularMode::Directional : SpecularMode::View;
+    auto baker = std::make_unique<LightmapBaker>(gpu, renderer.lights(), picture_bake);
     baker->bake();
-    LightmapGi gi(baker->lightmap());
+    LightmapGi gi(baker->lightmap(), directional_pictures ? baker->direction() : 0);
     renderer.set_gi(&gi);
     // The pixel stream at its cheaper of the two quantizer models (the
     // lightmap's own, and x264's defaults for pictures): both are reported.
@@ -290,7 +307,7 @@ int run_bench_stream(int argc, char** argv) {
     [[maybe_unused]] double pixel_ssim = 0, other_ssim = 0, lightmap_ssim = 0;   // stay 0 without libavcodec
 #ifdef LC_HAVE_H264_DECODER
     H264Decoder pixel_decoder, other_decoder;
-    auto decoded_gi = std::make_unique<LightmapGi>(through_codec(baker->read_lightmap(), o.codec));
+    std::unique_ptr<LightmapGi> decoded_gi;
 #endif
     std::size_t next_event = 0;
     for (int f = 0; f < script.frame_count(); ++f) {
@@ -316,7 +333,7 @@ int run_bench_stream(int argc, char** argv) {
         pixel_bytes += size;
         other_bytes += other;
 #ifdef LC_HAVE_H264_DECODER
-        if (changed) decoded_gi = std::make_unique<LightmapGi>(through_codec(baker->read_lightmap(), o.codec));
+        if (changed || !decoded_gi) decoded_gi = decoded_gi_of(*baker, o.codec);
         ByteImage decoded, decoded_other;
         if (!pixel_decoder.decode(au, decoded) || !other_decoder.decode(au_other, decoded_other))
             throw std::runtime_error("bench stream: a pixel frame decoded to no picture");
@@ -347,9 +364,12 @@ int run_bench_stream(int argc, char** argv) {
                                            {"note", "mean over the walkthrough's frames of the display picture's luminance SSIM "
                                                     "against the unencoded picture: the decoded pixel stream (the baseline's "
                                                     "quantizer), and the picture lit by the lightmap decoded from a key frame "
-                                                    "(view layout)"}};
+                                                    "(the directional layout, its specular from the decoded gradient, if the "
+                                                    "run has a directional stream; else the view layout)"}};
+    results["picture_ssim_after_codec"]["lightmap_layout"] = directional_pictures ? "directional_l1" : "rgb_left_alpha_right";
     std::printf("what the codecs do to the picture (SSIM against the unencoded one): pixel stream %.4f (crf %g), "
-                "lightmap stream %.4f (crf %g)\n", pixel_ssim, pixel_crf, lightmap_ssim, o.codec.crf);
+                "lightmap stream %.4f (crf %g, %s layout)\n", pixel_ssim, pixel_crf, lightmap_ssim, o.codec.crf,
+                directional_pictures ? "directional" : "view");
 #endif
     const double pixel_kbps = pixel_bytes * 8.0 / 1000.0 / seconds;
     results["lightmap_stream_kbps"] = lightmap_kbps;

@@ -61,6 +61,7 @@ int run_compare(int argc, char** argv) {
     add_gl_option(args);
     add_camera_options(args);
     add_gi_options(args);
+    add_stream_options(args);
     args.option("--size", "WxH", "picture size in pixels", "640x480")
         .option("--exposure", "EV", "exposure in stops of both pictures", "0")
         .option("--aov", "combined|direct|indirect", "what both render: indirect isolates the streamed lightmap", "combined")
@@ -119,6 +120,9 @@ int run_compare(int argc, char** argv) {
     if (static_lightmap && !args.has("--lightmap")) o.bake.lightmap = static_lightmap->width;
     if (o.bake.lightmap % 2) throw UsageError("--lightmap must be even for the video frame");
     o.codec.crf = parse_float("--crf", args.require("--crf"));
+    const StreamChoices stream = stream_choices_from_args(args);
+    stream.apply_to(o.codec);
+    o.hold_out_of_view = stream.hold_out_of_view;
     o.network.port = 0;
     o.network.web_root = LIGHTCAST_WEB_DIR;
     const ScopedSceneDir scene_dir("compare");   // outlives the server
