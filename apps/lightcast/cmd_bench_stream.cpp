@@ -168,9 +168,11 @@ int run_bench_stream(int argc, char** argv) {
                    "pixel streaming: the same walkthrough rendered with lightmap GI at --client-size and\n"
                    "encoded with the same x264 settings (its CRF: --pixel-crf), and what each codec does to the\n"
                    "picture a viewer sees (SSIM against the unencoded picture; in a build with libavcodec), which\n"
-                   "is what makes the two streams' bytes comparable. Then the server time per frame with each client\n"
-                   "count of --clients (each client moves its own camera), per stream mode, and each mode's\n"
-                   "stream (whole walkthrough, steady, while only cameras move). Writes results.json.");
+                   "is what makes the two streams' bytes comparable (with a directional stream in the run the\n"
+                   "pictures show its specular, from the decoded gradient; else the view mode's A). Then the\n"
+                   "server time per frame with each client count of --clients (each client moves its own camera),\n"
+                   "per stream mode, and each mode's stream (whole walkthrough, steady, while only cameras move).\n"
+                   "Writes results.json.");
     add_scene_options(args);
     add_gl_option(args);
     add_camera_options(args);
