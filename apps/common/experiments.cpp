@@ -75,18 +75,30 @@ double ssim_of_luminance(const std::vector<double>& a, const std::vector<double>
     return windows ? sum / windows : 1.0;
 }
 
-double ssim_luminance(const FloatImage& test, const FloatImage& reference) {
+namespace {
+// Rec. 709 luminance of each RGBA pixel, times `scale`; non-finite values count as 0.
+template <class Image>
+std::vector<double> luminance_plane(const Image& img, double scale) {
+    std::vector<double> y(static_cast<std::size_t>(img.width) * img.height);
+    for (std::size_t i = 0; i < y.size(); ++i) {
+        const double v = 0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2];
+        y[i] = std::isfinite(v) ? v * scale : 0.0;
+    }
+    return y;
+}
+
+template <class Image>
+double ssim_of_images(const Image& test, const Image& reference, double scale) {
     if (test.width != reference.width || test.height != reference.height)
         throw std::invalid_argument("ssim_luminance: images differ in size");
-    auto lum = [](const FloatImage& img) {
-        std::vector<double> y(static_cast<std::size_t>(img.width) * img.height);
-        for (std::size_t i = 0; i < y.size(); ++i) {
-            const double v = 0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2];
-            y[i] = std::isfinite(v) ? v : 0.0;
-        }
-        return y;
-    };
-    return ssim_of_luminance(lum(test), lum(reference), test.width, test.height);
+    return ssim_of_luminance(luminance_plane(test, scale), luminance_plane(reference, scale), test.width, test.height);
+}
+}  // namespace
+
+double ssim_luminance(const FloatImage& test, const FloatImage& reference) { return ssim_of_images(test, reference, 1.0); }
+
+double ssim_luminance(const ByteImage& test, const ByteImage& reference) {
+    return ssim_of_images(test, reference, 1.0 / 255.0);
 }
 
 std::vector<ExperimentView> experiment_views(const Scene& scene, const Camera& first, int count, float aspect) {

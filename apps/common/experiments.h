@@ -25,6 +25,9 @@ std::vector<float> parse_float_list(const std::string& flag, const std::string& 
 // same size: 8x8 windows, stride 4, dynamic range from `reference` (the same
 // metric as tests/image_compare.h).
 double ssim_luminance(const FloatImage& test, const FloatImage& reference);
+// The same on two 8-bit display pictures (sRGB codes, alpha ignored): what a
+// viewer sees, e.g. a decoded video frame against the unencoded one.
+double ssim_luminance(const ByteImage& test, const ByteImage& reference);
 // The same on luminance planes (row-major, width x height; range from `b`).
 double ssim_of_luminance(const std::vector<double>& a, const std::vector<double>& b, int width, int height);
 

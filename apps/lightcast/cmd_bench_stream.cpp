@@ -27,18 +27,6 @@ namespace lc {
 namespace {
 
 #ifdef LC_HAVE_H264_DECODER
-// SSIM of two display pictures (sRGB 8 bits) on their luminance: what a
-// viewer sees, in the same terms for both streams.
-double display_ssim(const ByteImage& test, const ByteImage& reference) {
-    const auto lum = [](const ByteImage& img) {
-        std::vector<double> y(static_cast<std::size_t>(img.width) * img.height);
-        for (std::size_t i = 0; i < y.size(); ++i)
-            y[i] = (0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2]) / 255.0;
-        return y;
-    };
-    return ssim_of_luminance(lum(test), lum(reference), test.width, test.height);
-}
-
 // The lightmap as a client decodes it from a key frame at `codec`: the view
 // layout (RGB and A), or with `direction` the directional one (RGB and the
 // gradient, decoded into `decoded_direction`).
@@ -339,10 +327,10 @@ int run_bench_stream(int argc, char** argv) {
         ByteImage decoded, decoded_other;
         if (!pixel_decoder.decode(au, decoded) || !other_decoder.decode(au_other, decoded_other))
             throw std::runtime_error("bench stream: a pixel frame decoded to no picture");
-        pixel_ssim += display_ssim(decoded, display) / script.frame_count();
-        other_ssim += display_ssim(decoded_other, display) / script.frame_count();
+        pixel_ssim += ssim_luminance(decoded, display) / script.frame_count();
+        other_ssim += ssim_luminance(decoded_other, display) / script.frame_count();
         renderer.set_gi(decoded_gi.get());
-        lightmap_ssim += display_ssim(to_display(renderer.render(view, cw, ch)), display) / script.frame_count();
+        lightmap_ssim += ssim_luminance(to_display(renderer.render(view, cw, ch)), display) / script.frame_count();
         renderer.set_gi(&gi);
 #endif
     }
