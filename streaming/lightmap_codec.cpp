@@ -314,9 +314,6 @@ struct FrameEncoder::Impl {
     }
 };
 
-FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options)
-    : FrameEncoder(width, height, options, RightPartQp{}) {}
-
 FrameEncoder::FrameEncoder(int width, int height, const CodecOptions& options, RightPartQp right_part)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
     if (width < 16 || height < 16 || width % 2 || height % 2 || width > 8192 || height > 8192)

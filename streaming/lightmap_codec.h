@@ -139,19 +139,20 @@ struct ColourTags {
 // dimension limits hold. Throws std::runtime_error if none up to 5.2 does.
 int h264_level_for(int width, int height, int fps);
 
+// qp_offset is added to the quantizer of every macroblock that lies wholly at
+// x >= from_x: a frame's right part coded coarser (> 0) or finer.
+struct RightPartQp {
+    int from_x = 0;
+    float qp_offset = 0.0f;
+};
+
 // H.264 for any even-sized 8-bit RGBA picture with the lightmap stream's
 // settings (x264 low latency, VUI tags, Annex-B, SPS/PPS at each IDR). The
 // lightmap stream uses it, and so does the pixel-streaming comparison.
 class FrameEncoder {
 public:
-    FrameEncoder(int width, int height, const CodecOptions& options = {});
-    // Same, with `qp_offset` added to the quantizer of every macroblock that
-    // lies wholly at x >= from_x (a frame's right part coded coarser or finer).
-    struct RightPartQp {
-        int from_x = 0;
-        float qp_offset = 0.0f;
-    };
-    FrameEncoder(int width, int height, const CodecOptions& options, RightPartQp right_part);
+    // `right_part`: see RightPartQp.
+    FrameEncoder(int width, int height, const CodecOptions& options = {}, RightPartQp right_part = {});
     ~FrameEncoder();
     FrameEncoder(const FrameEncoder&) = delete;
     FrameEncoder& operator=(const FrameEncoder&) = delete;

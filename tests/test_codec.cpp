@@ -370,6 +370,8 @@ TEST_CASE("the gradient half's quantizer offset codes u coarser and leaves RGB a
         std::printf("[codec] directional key frame, gradient quantizer +%.0f: %zu bytes, PSNR RGB half %.2f dB, "
                     "gradient half %.2f dB\n", double(options.direction_qp_offset), bytes[i], psnr_rgb[i], psnr_u[i]);
     }
+    // The bounds tell an applied offset from an ignored one, which gives the
+    // same bytes and PSNR to the byte (x264 ignores offsets with AQ off).
     CHECK(bytes[1] < bytes[0] * 3 / 4);
     CHECK(psnr_u[1] < psnr_u[0] - 0.5);
     CHECK(std::abs(psnr_rgb[1] - psnr_rgb[0]) < 0.5);

@@ -1,6 +1,7 @@
 #include "apps/common/gi_setup.h"
 
 #include "apps/common/progress.h"
+#include "apps/common/render_server.h"
 #include "gi/reference_cache.h"
 
 #include <string>
@@ -144,6 +145,12 @@ void add_stream_options(ArgParser& args) {
                 "with --specular directional: added to the quantizer of the gradient half of the frame\n"
                 "(-51..51; +6 doubles its quantizer step): fewer bytes for a coarser specular tilt\n"
                 "(docs/codec.md, \"The gradient's quantizer\")", "0");
+}
+
+void StreamChoices::apply_to(RenderServerOptions& server) const {
+    server.hold_out_of_view = hold_out_of_view;
+    server.codec.steady_quantizer = steady_quantizer;
+    server.codec.direction_qp_offset = direction_qp_offset;
 }
 
 StreamChoices stream_choices_from_args(const ArgParser& args) {

@@ -7,7 +7,6 @@
 #include "gi/lightmap_baker.h"
 #include "gi/lightmap_refiner.h"
 #include "gi/reference_tracer.h"
-#include "streaming/lightmap_codec.h"
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +14,8 @@
 #include <optional>
 
 namespace lc {
+
+struct RenderServerOptions;
 
 void add_gi_options(ArgParser& args);
 BakeOptions bake_options_from_args(const ArgParser& args);
@@ -40,11 +41,7 @@ struct StreamChoices {
     bool hold_out_of_view = true;
     bool steady_quantizer = true;
     float direction_qp_offset = 0.0f;
-    // Sets the codec's two; the hold is the server's.
-    void apply_to(CodecOptions& codec) const {
-        codec.steady_quantizer = steady_quantizer;
-        codec.direction_qp_offset = direction_qp_offset;
-    }
+    void apply_to(RenderServerOptions& server) const;   // the hold and the codec's two
 };
 void add_stream_options(ArgParser& args);
 StreamChoices stream_choices_from_args(const ArgParser& args);

@@ -191,8 +191,7 @@ int run_bench_stream(int argc, char** argv) {
     if (!(o.codec.crf >= 0 && o.codec.crf <= 51) || !(pixel_crf >= 0 && pixel_crf <= 51))
         throw UsageError("--crf and --pixel-crf take x264 CRF values 0..51");
     const StreamChoices stream = stream_choices_from_args(args);
-    stream.apply_to(o.codec);
-    o.hold_out_of_view = stream.hold_out_of_view;
+    stream.apply_to(o);
     const int move = parse_int("--move-frames", args.require("--move-frames"), 2, 100000);
     const int idle = parse_int("--idle-frames", args.require("--idle-frames"), 1, 100000);
     const auto [cw, ch] = parse_size("--client-size", args.require("--client-size"));
@@ -355,8 +354,8 @@ int run_bench_stream(int argc, char** argv) {
                                                     "against the unencoded picture: the decoded pixel stream (the baseline's "
                                                     "quantizer), and the picture lit by the lightmap decoded from a key frame "
                                                     "(the directional layout, its specular from the decoded gradient, if the "
-                                                    "run has a directional stream; else the view layout)"}};
-    results["picture_ssim_after_codec"]["lightmap_layout"] = directional_pictures ? "directional_l1" : "rgb_left_alpha_right";
+                                                    "run has a directional stream; else the view layout)"},
+                                           {"lightmap_layout", directional_pictures ? "directional_l1" : "rgb_left_alpha_right"}};
     std::printf("what the codecs do to the picture (SSIM against the unencoded one): pixel stream %.4f (crf %g), "
                 "lightmap stream %.4f (crf %g, %s layout)\n", pixel_ssim, pixel_crf, lightmap_ssim, o.codec.crf,
                 directional_pictures ? "directional" : "view");

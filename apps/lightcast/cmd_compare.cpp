@@ -121,8 +121,7 @@ int run_compare(int argc, char** argv) {
     if (o.bake.lightmap % 2) throw UsageError("--lightmap must be even for the video frame");
     o.codec.crf = parse_float("--crf", args.require("--crf"));
     const StreamChoices stream = stream_choices_from_args(args);
-    stream.apply_to(o.codec);
-    o.hold_out_of_view = stream.hold_out_of_view;
+    stream.apply_to(o);
     o.network.port = 0;
     o.network.web_root = LIGHTCAST_WEB_DIR;
     const ScopedSceneDir scene_dir("compare");   // outlives the server

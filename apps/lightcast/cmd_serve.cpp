@@ -71,8 +71,7 @@ int run_serve(int argc, char** argv) {
     if (auto b = args.get("--bitrate")) o.codec.bitrate_kbps = parse_int("--bitrate", *b, 10, 1000000);
     o.codec.crf = parse_float("--crf", args.require("--crf"));
     const StreamChoices stream = stream_choices_from_args(args);
-    stream.apply_to(o.codec);
-    o.hold_out_of_view = stream.hold_out_of_view;
+    stream.apply_to(o);
     o.token = args.get_or("--token", "");
     o.per_client_specular = !args.has("--shared-stream");
     if (auto tone = args.get("--tone")) {
