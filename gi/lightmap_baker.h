@@ -54,6 +54,7 @@ struct BakeStats {
 struct FrameStats {
     Strategy strategy = Strategy::Idle;
     std::size_t marked = 0, marked_diffuse = 0, marked_specular = 0;
+    std::size_t depth_maps = 0;   // depth maps the marking drew (the others were kept from earlier frames)
     std::map<std::string, StageTime> stages;
 };
 

@@ -64,38 +64,82 @@ void VrlmMarker::list_valid_texels(const TexelGBuffer& tsg) {
     clear_in_view();
 }
 
-void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras) {
+bool VrlmMarker::serves(const DepthLayer& layer, const Camera& camera, float aspect, float radius) const {
+    if (options_.reuse_pixels <= 0.0f) return false;
+    const auto near = [](float a, float b) { return std::abs(a - b) <= 1e-5f * std::max(std::abs(a), std::abs(b)); };
+    if (!near(layer.aspect, aspect) || !near(layer.camera.yfov, camera.yfov)) return false;
+    // One depth-map pixel subtends 2 tan(fov/2) / height radians.
+    const float turn = options_.reuse_pixels * 2.0f * std::tan(camera.yfov * 0.5f) / static_cast<float>(depth_height_);
+    const float bias = depth_bias(radius);
+    const auto angle = [](const glm::vec3& a, const glm::vec3& b) {
+        return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0f, 1.0f));
+    };
+    return glm::length(layer.camera.position - camera.position) <= 0.25f * bias &&
+           angle(layer.camera.forward, camera.forward) <= turn && angle(layer.camera.up, camera.up) <= turn;
+}
+
+void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras,
+                                   std::uint64_t generation) {
     const float aspect = cameras.front().aspect;
     const int width = options_.depth_width;
     const int height = std::max(1, static_cast<int>(std::lround(width / aspect)));
     if (height != depth_height_ || !depth_maps_) {
         depth_maps_ = Texture::create(GL_TEXTURE_2D_ARRAY);
-        glTextureStorage3D(depth_maps_.id(), 1, GL_DEPTH_COMPONENT32F, width, height, kMaxMarkCameras);
+        glTextureStorage3D(depth_maps_.id(), 1, GL_DEPTH_COMPONENT32F, width, height, kDepthLayers);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTextureParameteri(depth_maps_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
         depth_height_ = height;
+        layers_.assign(kDepthLayers, DepthLayer{});
     }
-    ScopedGlState saved;
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
-    glNamedFramebufferDrawBuffer(fbo_.id(), GL_NONE);
-    glViewport(0, 0, width, height);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDepthMask(GL_TRUE);
+    ++runs_;
+    drawn_ = reused_ = 0;
     view_proj_.clear();
     near_far_.clear();
+    layer_.clear();
     const Scene& s = scene.scene();
-    for (std::size_t i = 0; i < cameras.size(); ++i) {
-        const Camera c = camera_of_pose(cameras[i], s);
-        const glm::mat4 vp = projection_matrix(c, cameras[i].aspect) * view_matrix(c);
-        view_proj_.push_back(vp);
-        near_far_.emplace_back(c.znear, c.zfar);
-        glNamedFramebufferTextureLayer(fbo_.id(), GL_DEPTH_ATTACHMENT, depth_maps_.id(), 0, static_cast<GLint>(i));
-        glClear(GL_DEPTH_BUFFER_BIT);
-        // Culled as the viewers cull: texels behind a face they cull are what they see.
-        depth_pass_.draw(scene, vp);
+    const float radius = s.bounds().radius();
+    ScopedGlState saved;
+    bool target_bound = false;
+    for (const CameraPose& pose : cameras) {
+        const Camera c = camera_of_pose(pose, s);
+        std::size_t use = kDepthLayers;
+        for (std::size_t j = 0; j < kDepthLayers && use == kDepthLayers; ++j)
+            if (layers_[j].scene == &scene && layers_[j].generation == generation &&
+                serves(layers_[j], c, pose.aspect, radius))
+                use = j;
+        if (use < kDepthLayers) {
+            ++reused_;
+        } else {
+            // The layer used longest ago (an empty one first); never one this run uses.
+            use = 0;
+            for (std::size_t j = 1; j < kDepthLayers; ++j)
+                if (layers_[j].last_used < layers_[use].last_used) use = j;
+            if (!target_bound) {
+                glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+                glNamedFramebufferDrawBuffer(fbo_.id(), GL_NONE);
+                glViewport(0, 0, width, height);
+                glEnable(GL_DEPTH_TEST);
+                glDepthFunc(GL_LESS);
+                glDepthMask(GL_TRUE);
+                target_bound = true;
+            }
+            DepthLayer& layer = layers_[use];
+            layer = DepthLayer{&scene, generation, c, pose.aspect, projection_matrix(c, pose.aspect) * view_matrix(c), 0};
+            glNamedFramebufferTextureLayer(fbo_.id(), GL_DEPTH_ATTACHMENT, depth_maps_.id(), 0, static_cast<GLint>(use));
+            glClear(GL_DEPTH_BUFFER_BIT);
+            // Culled as the viewers cull: texels behind a face they cull are what they see.
+            depth_pass_.draw(scene, layer.view_proj);
+            ++drawn_;
+        }
+        DepthLayer& layer = layers_[use];
+        if (layer.last_used == runs_) continue;   // already tested this run
+        layer.last_used = runs_;
+        // The map's own camera is what the texels are tested against.
+        view_proj_.push_back(layer.view_proj);
+        near_far_.emplace_back(layer.camera.znear, layer.camera.zfar);
+        layer_.push_back(static_cast<GLint>(use));
     }
 }
 
@@ -104,7 +148,13 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
     StageScope stage(timer, "mark");
     if (tsg.generation() != valid_generation_) list_valid_texels(tsg);
     const bool use_cameras = plan.mark_visible && !cameras.empty();
-    if (use_cameras) render_depth_maps(scene, std::vector<CameraPose>(cameras.begin(), cameras.begin() + std::min<std::size_t>(kMaxMarkCameras, cameras.size())));
+    if (use_cameras)
+        render_depth_maps(scene,
+                          std::vector<CameraPose>(cameras.begin(),
+                                                  cameras.begin() + std::min<std::size_t>(kMaxMarkCameras, cameras.size())),
+                          tsg.generation());
+    else
+        drawn_ = reused_ = 0;
     mark_program_.use();
     mark_program_.set("u_camera_count", use_cameras ? static_cast<int>(view_proj_.size()) : 0);
     if (use_cameras) {
@@ -112,9 +162,10 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
                                   static_cast<GLsizei>(view_proj_.size()), GL_FALSE, &view_proj_[0][0][0]);
         glProgramUniform2fv(mark_program_.id(), mark_program_.location("u_near_far"),
                             static_cast<GLsizei>(near_far_.size()), &near_far_[0][0]);
+        glProgramUniform1iv(mark_program_.id(), mark_program_.location("u_layer"), static_cast<GLsizei>(layer_.size()),
+                            layer_.data());
         glBindTextureUnit(20, depth_maps_.id());
-        const float bias = options_.depth_bias > 0.0f ? options_.depth_bias : 0.002f * scene.scene().bounds().radius();
-        mark_program_.set("u_depth_bias", bias);
+        mark_program_.set("u_depth_bias", depth_bias(scene.scene().bounds().radius()));
         // One depth-map pixel covers 2 tan(fov/2) d / height of surface.
         mark_program_.set("u_depth_slope", options_.depth_pixels * 2.0f * std::tan(cameras.front().yfov * 0.5f) /
                                                static_cast<float>(depth_height_));

@@ -1,5 +1,7 @@
 // VRLM marking (view-restricted lightmap marking): renders a depth map for
-// the current camera and the two predicted ones, then writes the Markmap:
+// the current camera and the two predicted ones (keeping the maps of earlier
+// runs: a camera within a fraction of a depth-map pixel of a kept map's
+// camera uses that map), then writes the Markmap:
 // an R8UI texture over the lightmap, bit 0 = needs specular, bit 1 = needs
 // diffuse, and appends the marked texels to the cone tracer's list. Which
 // bits a visible texel gets is the scheduler's FramePlan. The pass visits
@@ -30,6 +32,11 @@ struct MarkerOptions {
     int depth_width = 320;       // depth map size per camera (aspect follows the camera)
     float depth_bias = 0.0f;     // world units added to the threshold; 0 = 0.2 % of the scene radius
     float depth_pixels = 3.0f;   // threshold slope in depth-map pixels of surface at the texel's distance
+    // A kept depth map serves a camera turned from its own by at most this many
+    // depth-map pixels and moved by at most a quarter of the depth bias (a
+    // smoothly moving camera's current pose is its last predicted one); 0 =
+    // draw every camera's map in every run.
+    float reuse_pixels = 0.25f;
 };
 
 class VrlmMarker {
@@ -52,9 +59,29 @@ public:
     void clear();
 
     std::size_t valid_texels() const { return valid_count_; }   // the TSG's surface texels
+    // The last run's cameras: how many depth maps it drew, and how many
+    // cameras a map kept from earlier (or drawn for another camera of the
+    // same run) served.
+    std::size_t depth_maps_drawn() const { return drawn_; }
+    std::size_t depth_maps_reused() const { return reused_; }
 
 private:
-    void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras);
+    // A depth map kept in a layer of depth_maps_.
+    struct DepthLayer {
+        const GpuScene* scene = nullptr;   // nullptr: empty
+        std::uint64_t generation = 0;      // the TSG run whose geometry it shows
+        Camera camera;
+        float aspect = 1.0f;
+        glm::mat4 view_proj{1.0f};
+        std::uint64_t last_used = 0;       // the run that last used it
+    };
+    static constexpr std::size_t kDepthLayers = 2 * kMaxMarkCameras;   // this run's and the last run's
+
+    void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras, std::uint64_t generation);
+    bool serves(const DepthLayer& layer, const Camera& camera, float aspect, float radius) const;
+    float depth_bias(float scene_radius) const {
+        return options_.depth_bias > 0.0f ? options_.depth_bias : 0.002f * scene_radius;
+    }
     void list_valid_texels(const TexelGBuffer& tsg);
     void clear_in_view();
 
@@ -68,8 +95,13 @@ private:
     std::size_t valid_count_ = 0;
     std::uint64_t valid_generation_ = 0;   // the TSG run it lists (0: none yet)
     int depth_height_ = 0;
+    std::vector<DepthLayer> layers_;
+    std::uint64_t runs_ = 0;
+    std::size_t drawn_ = 0, reused_ = 0;
+    // The distinct maps this run tests: matrix, clip planes and layer.
     std::vector<glm::mat4> view_proj_;
     std::vector<glm::vec2> near_far_;
+    std::vector<GLint> layer_;
 };
 
 // The camera of a pose, with near/far fitted to the scene.

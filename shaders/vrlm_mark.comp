@@ -22,7 +22,7 @@ layout(std430, binding = 2) readonly buffer ValidTexels {   // VrlmMarker::list_
 };
 
 layout(binding = 5) uniform sampler2D u_tsg_position;
-layout(binding = 20) uniform sampler2DArray u_depth_maps;   // one layer per camera, [0,1] depth
+layout(binding = 20) uniform sampler2DArray u_depth_maps;   // [0,1] depth; camera i's is layer u_layer[i]
 layout(r8ui, binding = 0) uniform writeonly uimage2D u_markmap;
 layout(r8ui, binding = 1) uniform readonly uimage2D u_stale;      // 1 = diffuse out of date
 layout(r8ui, binding = 2) uniform writeonly uimage2D u_in_view;   // 1 = a camera sees it (written when they are tested)
@@ -30,6 +30,7 @@ layout(r8ui, binding = 2) uniform writeonly uimage2D u_in_view;   // 1 = a camer
 uniform int u_camera_count;
 uniform mat4 u_view_proj[8];
 uniform vec2 u_near_far[8];
+uniform int u_layer[8];          // VrlmMarker keeps maps of earlier runs, so camera i's layer is not i
 uniform float u_depth_bias;
 uniform float u_depth_slope;
 uniform int u_all;               // mark every valid texel for both parts (scene load)
@@ -42,7 +43,7 @@ bool visible_in(int i, vec3 p) {
     if (clip.w <= 0.0) return false;
     vec3 ndc = clip.xyz / clip.w;
     if (any(lessThan(ndc, vec3(-1.0))) || any(greaterThan(ndc, vec3(1.0)))) return false;
-    float stored = texture(u_depth_maps, vec3(ndc.xy * 0.5 + 0.5, float(i))).r;
+    float stored = texture(u_depth_maps, vec3(ndc.xy * 0.5 + 0.5, float(u_layer[i]))).r;
     float n = u_near_far[i].x, f = u_near_far[i].y;
     float d_map = n * f / (f - stored * (f - n));   // [0,1] depth back to view distance
     float d = clip.w;

@@ -73,7 +73,8 @@ double max_abs_difference(const FloatImage& a, const FloatImage& b, int channels
 
 // An 8 m floor under a sun with `wall` (material 1, or 0 with one
 // material) standing on it, baked at `lightmap` texels and 32³ voxels.
-std::unique_ptr<test::BakedScene> bake_floor_with_wall(std::vector<Material> materials, Mesh wall, int lightmap) {
+std::unique_ptr<test::BakedScene> bake_floor_with_wall(std::vector<Material> materials, Mesh wall, int lightmap,
+                                                        const MarkerOptions& marker = {}) {
     Scene scene;
     scene.materials = std::move(materials);
     scene.meshes.push_back(MeshBuilder("floor", 0).quad({-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}, 4).build());
@@ -85,6 +86,7 @@ std::unique_ptr<test::BakedScene> bake_floor_with_wall(std::vector<Material> mat
     BakeOptions o;
     o.lightmap = lightmap;
     o.voxels = 32;
+    o.marker = marker;
     return test::bake_scene(scene, o);
 }
 
@@ -242,6 +244,70 @@ TEST_CASE("marking: in view, only in a predicted view, and behind an occluder", 
     std::size_t marked = 0;
     for (std::uint8_t m : marks) marked += m != 0;
     std::cout << "marked " << marked << " of " << b->stats.valid_texels << " valid texels\n";
+}
+
+TEST_CASE("marking keeps its depth maps for cameras that stay within a fraction of a pixel", "[vrlm][mark]") {
+    // Two bakers of one scene, one drawing every camera's depth map in every
+    // run (reuse_pixels 0): the same camera sets must give the same marks,
+    // while the first draws only the maps it has not kept.
+    Material white;
+    white.base_color = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f);
+    const Mesh wall = MeshBuilder("wall", 0).box({-0.1f, 0, -4}, {0.1f, 2.5f, 4}, 0.0f, false).build();
+    MarkerOptions every_run;
+    every_run.reuse_pixels = 0.0f;
+    auto kept = bake_floor_with_wall({white}, wall, 64);
+    auto drawn = bake_floor_with_wall({white}, wall, 64, every_run);
+
+    const float fov = glm::radians(60.0f);
+    const CameraPose now = pose_looking_at(0.0, {-3, 1, 0}, {0, 0.5f, 0}, fov, 1.5f);
+    const CameraPose later = pose_looking_at(0.066, {-3, 1, 0}, {-3.5f, 0.0f, 3.0f}, fov, 1.5f);
+    CameraPose nudged = now;   // 0.1 mm: under a quarter of the depth bias (0.2 % of the radius)
+    nudged.position.z += 1e-4f;
+    CameraPose moved = now;    // 0.5 m
+    moved.position.z += 0.5f;
+    FramePlan plan;
+    plan.strategy = Strategy::CameraOnly;
+    plan.mark_visible = true;
+    plan.visible_specular = true;
+
+    struct Step {
+        std::vector<CameraPose> cameras;
+        std::size_t drawn, reused;   // by the baker that keeps its maps
+        bool same_maps;              // its maps were drawn for exactly these cameras
+    };
+    const std::vector<Step> steps = {
+        {{now, now, later}, 2, 1, true},   // the repeated camera draws once
+        {{now, later}, 0, 2, true},        // a camera that stood still, and the prediction come true
+        {{nudged, later}, 0, 2, false},
+        {{moved}, 1, 0, true},
+        {{later, now}, 0, 2, true},        // still kept: maps of the last two runs and more
+    };
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        CAPTURE(i);
+        kept->baker->run_frame(plan, steps[i].cameras);
+        drawn->baker->run_frame(plan, steps[i].cameras);
+        CHECK(kept->baker->marker().depth_maps_drawn() == steps[i].drawn);
+        CHECK(kept->baker->marker().depth_maps_reused() == steps[i].reused);
+        CHECK(drawn->baker->marker().depth_maps_drawn() == steps[i].cameras.size());
+        const std::vector<std::uint8_t> a = kept->baker->marker().read_markmap();
+        const std::vector<std::uint8_t> b = drawn->baker->marker().read_markmap();
+        std::size_t differ = 0, marked = 0;
+        for (std::size_t t = 0; t < a.size(); ++t) {
+            differ += a[t] != b[t];
+            marked += b[t] != 0;
+        }
+        CHECK(marked > 0);
+        if (steps[i].same_maps) CHECK(differ == 0);
+        else CHECK(differ <= marked / 1000);   // a nudge under a pixel flips at most a texel at a map's edge
+    }
+
+    // New geometry (a full frame rebuilds the TSG) draws its maps again.
+    FramePlan full;
+    full.strategy = Strategy::Full;
+    full.trace_all = true;
+    kept->baker->run_frame(full, {});
+    kept->baker->run_frame(plan, {now});
+    CHECK(kept->baker->marker().depth_maps_drawn() == 1);
 }
 
 TEST_CASE("marking sees through the back of a single-sided wall, as the viewers draw it", "[vrlm][mark]") {

@@ -294,6 +294,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
             row.marked = stats.marked;
             row.marked_diffuse = stats.marked_diffuse;
             row.marked_specular = stats.marked_specular;
+            row.depth_maps = stats.depth_maps;
             row.stages = stats.stages;
             if (f == 0) result.valid_texels = stats.marked;
         } else {
@@ -340,12 +341,12 @@ const char* const kStageColumns[] = {"shadow", "tsg", "voxelize", "inject", "mip
 
 void write_session_csv(const SessionResult& r, const std::filesystem::path& path) {
     std::ofstream out(path);
-    out << "frame,time_s,strategy,marked,marked_diffuse,marked_specular,gi_cpu_ms,gi_gpu_ms";
+    out << "frame,time_s,strategy,marked,marked_diffuse,marked_specular,depth_maps,gi_cpu_ms,gi_gpu_ms";
     for (const char* s : kStageColumns) out << "," << s << "_cpu_ms," << s << "_gpu_ms";
     out << "\n";
     for (const FrameRow& row : r.rows) {
         out << row.frame << "," << row.time << "," << row.strategy << "," << row.marked << "," << row.marked_diffuse
-            << "," << row.marked_specular << "," << row.gi_cpu_ms() << "," << row.gi_gpu_ms();
+            << "," << row.marked_specular << "," << row.depth_maps << "," << row.gi_cpu_ms() << "," << row.gi_gpu_ms();
         for (const char* s : kStageColumns) {
             auto it = row.stages.find(s);
             out << "," << (it == row.stages.end() ? 0.0 : it->second.cpu_ms) << ","
@@ -363,7 +364,8 @@ nlohmann::json session_json(const SessionResult& r) {
         for (const auto& [name, t] : row.stages) stages[name] = {{"cpu_ms", t.cpu_ms}, {"gpu_ms", t.gpu_ms}};
         rows.push_back({{"frame", row.frame}, {"time_s", row.time}, {"strategy", row.strategy},
                         {"marked", row.marked}, {"marked_diffuse", row.marked_diffuse},
-                        {"marked_specular", row.marked_specular}, {"gi_cpu_ms", row.gi_cpu_ms()},
+                        {"marked_specular", row.marked_specular}, {"depth_maps", row.depth_maps},
+                        {"gi_cpu_ms", row.gi_cpu_ms()},
                         {"gi_gpu_ms", row.gi_gpu_ms()}, {"stages", stages}});
     }
     return {{"lightmap", r.lightmap}, {"valid_texels", r.valid_texels}, {"frames", rows}};

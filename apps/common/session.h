@@ -67,6 +67,7 @@ struct FrameRow {
     double time = 0.0;
     std::string strategy;
     std::size_t marked = 0, marked_diffuse = 0, marked_specular = 0;
+    std::size_t depth_maps = 0;   // VRLM depth maps drawn
     std::map<std::string, StageTime> stages;
     double gi_cpu_ms() const;   // all stages
     double gi_gpu_ms() const;

@@ -15,6 +15,8 @@ void add_session_options(ArgParser& args) {
     args.option("--fill-rows", "N", "fill budget: lightmap rows swept for stale texels per frame", "64")
         .option("--client-size", "WxH", "client resolution (the Cloud Baking GI map size)", "1920x1080")
         .option("--mark-size", "W", "width of the VRLM depth maps (height from the aspect)", "320")
+        .option("--mark-reuse", "PIXELS", "a depth map kept from an earlier frame serves a camera turned by at most\n"
+                "PIXELS of its pixels (and moved by at most a quarter of the depth bias); 0 = draw every map", "0.25")
         .flag("--no-depth-prepass", "the Cloud Baking GI map without its depth pre-pass (every covered fragment\n"
               "traces its cones, as before the pre-pass existed)");
 }
@@ -25,6 +27,9 @@ SessionOptions session_options_from_args(const ArgParser& args) {
     o.fill_rows_per_frame = parse_int("--fill-rows", args.require("--fill-rows"), 1, 16384);
     std::tie(o.client_width, o.client_height) = parse_size("--client-size", args.require("--client-size"));
     o.bake.marker.depth_width = parse_int("--mark-size", args.require("--mark-size"), 16, 4096);
+    o.bake.marker.reuse_pixels = parse_float("--mark-reuse", args.require("--mark-reuse"));
+    if (!(o.bake.marker.reuse_pixels >= 0.0f && o.bake.marker.reuse_pixels <= 16.0f))
+        throw UsageError("--mark-reuse " + args.require("--mark-reuse") + ": expected 0 to 16 depth-map pixels");
     o.baseline_depth_prepass = !args.has("--no-depth-prepass");
     return o;
 }
