@@ -465,12 +465,15 @@ TEST_CASE("a light moved in process (the studio with --serve) reaches connected 
 TEST_CASE("while a light change settles, texels in view stream at once and the rest once, settled", "[server][hold]") {
     // Three bounces: the light change traces what the camera sees, the fill
     // the rest, then two fed-back bounces change every texel twice more.
-    for (bool hold : {true, false}) {
-        CAPTURE(hold);
+    // Holds: none; out of view; out of view and, in view, the fed-back bounces.
+    for (int mode : {1, 0, 2}) {
+        const bool hold = mode >= 1, hold_bounces = mode == 2;
+        CAPTURE(mode);
         ServerFixture f("secret", 64, [&](RenderServerOptions& o) {
             o.bake.specular = SpecularMode::Directional;
             o.bake.bounces = 3;
             o.hold_out_of_view = hold;
+            o.hold_bounces = hold_bounces;
         });
         WsTestClient c(f.server->port(), f.pump());
         const proto::Hello hello = expect_hello(c, f);
@@ -498,7 +501,8 @@ TEST_CASE("while a light change settles, texels in view stream at once and the r
             return true;
         };
         std::vector<int> values_out_of_view(std::size_t(n) * n, 1);   // distinct values each texel streamed
-        FloatImage last_sent = sent_before;
+        std::vector<int> values_in_view(std::size_t(n) * n, 1);
+        FloatImage last_sent = sent_before, sent_first;
         std::vector<std::uint8_t> in_view;
         int frames = 0, held_frames = 0;
         std::size_t in_view_count = 0, out_of_view_count = 0;
@@ -513,31 +517,39 @@ TEST_CASE("while a light change settles, texels in view stream at once and the r
                     if (own(t)) ++(in_view[t] ? in_view_count : out_of_view_count);
             }
             held_frames += f.server->holding_out_of_view();
-            std::size_t in_view_behind = 0, out_of_view_moved = 0;
+            if (frames == 1) sent_first = sent;
+            std::size_t in_view_behind = 0, in_view_moved = 0, out_of_view_moved = 0;
             for (std::size_t t = 0; t < in_view.size(); ++t) {
                 if (!own(t)) continue;
                 if (in_view[t] && !same(sent, computed, t)) ++in_view_behind;
+                if (in_view[t] && f.server->holding_out_of_view() && !same(sent, sent_first, t)) ++in_view_moved;
+                if (in_view[t] && !same(sent, last_sent, t)) ++values_in_view[t];
                 if (!in_view[t] && !same(sent, last_sent, t)) ++values_out_of_view[t];
                 if (!in_view[t] && f.server->holding_out_of_view() && !same(sent, sent_before, t)) ++out_of_view_moved;
             }
-            CHECK(in_view_behind == 0);      // what the camera sees is sent as computed, every frame
+            if (!hold_bounces || frames == 1)
+                CHECK(in_view_behind == 0);  // what the camera sees is sent as computed, every frame
+            else
+                CHECK(in_view_moved == 0);   // or, holding the bounces, its first bounce until it settles
             CHECK(out_of_view_moved == 0);   // while holding, the rest is what the client had
             last_sent = sent;
         } while (f.server->light_settling() && frames < 200);
         REQUIRE(frames < 200);
         CHECK_FALSE(f.server->holding_out_of_view());
         const FloatImage settled = f.server->lightmap(), sent = f.server->client_lightmap(id);
-        std::size_t sent_once = 0, sent_more = 0, mismatched = 0;
+        std::size_t sent_once = 0, sent_more = 0, mismatched = 0, in_view_more = 0;
         for (std::size_t t = 0; t < in_view.size(); ++t) {
             if (!own(t)) continue;
             mismatched += !same(sent, settled, t);
+            in_view_more += in_view[t] && values_in_view[t] > 3;   // before, the first bounce and the settled value
             if (in_view[t]) continue;
             sent_once += values_out_of_view[t] == 2;
             sent_more += values_out_of_view[t] > 2;
         }
-        std::cout << "light change, hold " << (hold ? "on" : "off") << ": " << in_view_count << " texels in view, "
+        std::cout << "light change, hold " << (hold_bounces ? "out of view and bounces" : hold ? "out of view" : "off") << ": " << in_view_count << " texels in view, "
                   << out_of_view_count << " out of view; " << frames << " frames to settle (" << held_frames
-                  << " holding); out of view streamed once " << sent_once << ", more often " << sent_more << "\n";
+                  << " holding); out of view streamed once " << sent_once << ", more often " << sent_more
+                  << "; in view streamed more than twice " << in_view_more << "\n";
         REQUIRE(in_view_count > 0);
         REQUIRE(out_of_view_count > in_view_count / 10);
         CHECK(mismatched == 0);   // settled, the client has the whole lightmap
@@ -545,6 +557,8 @@ TEST_CASE("while a light change settles, texels in view stream at once and the r
             CHECK(held_frames == frames - 1);   // every frame but the one that settles it
             CHECK(sent_more == 0);
             CHECK(sent_once > out_of_view_count / 2);
+            if (hold_bounces) CHECK(in_view_more == 0);
+            else CHECK(in_view_more > in_view_count / 2);   // each fed-back bounce re-sent them
         } else {
             CHECK(held_frames == 0);
             CHECK(sent_more > out_of_view_count / 2);   // each bounce sent them again

@@ -137,6 +137,10 @@ void add_stream_options(ArgParser& args) {
                 "while a light change settles (the fill and its fed-back bounces), stream the texels in view\n"
                 "as they are computed and the rest once, settled, in one frame; off: every texel each time it\n"
                 "changes (docs/server.md)", "on")
+        .option("--hold-bounces", "on|off",
+                "with the hold: the texels in view too get a light change's fed-back bounces once, settled,\n"
+                "instead of as each bounce's fill reaches them (they show its first bounce until then); no\n"
+                "effect with --hold-out-of-view off", "on")
         .option("--quantizer", "steady|adaptive",
                 "with --crf: steady = every frame at one quantizer (x264 qcomp 1, no adaptive quantization), so\n"
                 "a frame that changes little costs little; adaptive = x264's defaults for pictures, which\n"
@@ -149,6 +153,7 @@ void add_stream_options(ArgParser& args) {
 
 void StreamChoices::apply_to(RenderServerOptions& server) const {
     server.hold_out_of_view = hold_out_of_view;
+    server.hold_bounces = hold_bounces;
     server.codec.steady_quantizer = steady_quantizer;
     server.codec.direction_qp_offset = direction_qp_offset;
 }
@@ -156,6 +161,7 @@ void StreamChoices::apply_to(RenderServerOptions& server) const {
 StreamChoices stream_choices_from_args(const ArgParser& args) {
     StreamChoices s;
     s.hold_out_of_view = either(args, "--hold-out-of-view", "on", "off");
+    s.hold_bounces = either(args, "--hold-bounces", "on", "off");
     s.steady_quantizer = either(args, "--quantizer", "steady", "adaptive");
     s.direction_qp_offset = parse_float("--direction-qp", args.require("--direction-qp"));
     if (!(s.direction_qp_offset >= -51.0f && s.direction_qp_offset <= 51.0f))

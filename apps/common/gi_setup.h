@@ -33,15 +33,17 @@ struct ServerRefine {
 void add_server_refine_options(ArgParser& args);
 ServerRefine server_refine_from_args(const ArgParser& args);
 
-// What a server streams: --hold-out-of-view on|off (RenderServerOptions::
-// hold_out_of_view: while a light change settles), --quantizer
+// What a server streams: --hold-out-of-view on|off and --hold-bounces on|off
+// (RenderServerOptions::hold_out_of_view, hold_bounces: while a light change
+// settles), --quantizer
 // steady|adaptive (CodecOptions::steady_quantizer) and --direction-qp D
 // (CodecOptions::direction_qp_offset).
 struct StreamChoices {
     bool hold_out_of_view = true;
+    bool hold_bounces = true;
     bool steady_quantizer = true;
     float direction_qp_offset = 0.0f;
-    void apply_to(RenderServerOptions& server) const;   // the hold and the codec's two
+    void apply_to(RenderServerOptions& server) const;   // the holds and the codec's two
 };
 void add_stream_options(ArgParser& args);
 StreamChoices stream_choices_from_args(const ArgParser& args);

@@ -354,9 +354,14 @@ void RenderServer::frame() {
     if (holding_out_of_view()) {
         if (light_settling()) {
             StageTimer timer;
+            // A camera move follows too: what it brings into view must not show the old light.
+            const bool follow =
+                !options_.hold_bounces || plan.strategy == Strategy::LightChange || events.camera_moved;
             const std::size_t in_view_changed =
-                streamed_->follow_in_view(baker_->tsg(), baker_->buried(), baker_->marker().in_view(), published_lightmap(),
-                                          directional() ? published_direction() : 0, options_.bake.dilate, &timer);
+                follow ? streamed_->follow_in_view(baker_->tsg(), baker_->buried(), baker_->marker().in_view(),
+                                                   published_lightmap(), directional() ? published_direction() : 0,
+                                                   options_.bake.dilate, &timer)
+                       : 0;
             // Per-client streams' own A follows their cameras, held or not.
             changed = in_view_changed > 0 || (options_.per_client_specular && last_.marked_specular > 0);
             for (const auto& [name, t] : timer.totals()) last_.stages[name] += t;

@@ -57,6 +57,11 @@ struct RenderServerOptions {
     // While a light change settles, send texels no camera sees once, when it
     // is done, instead of once per bounce (gi/streamed_lightmap.h).
     bool hold_out_of_view = true;
+    // With the hold: texels in view follow only the light change's own frame
+    // (its first bounce) and camera moves; the fed-back bounces reach them in
+    // the settled frame, once, instead of row by row as each bounce's fill
+    // sweeps the lightmap. No effect without the hold.
+    bool hold_bounces = true;
     std::string token;              // light edits need it; empty: edits refused
     int max_errors = 10;            // bad messages tolerated per client before a 1008 close
     // Per client: messages of any kind, and light edits, per second (bursts of

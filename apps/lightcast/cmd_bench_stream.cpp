@@ -221,6 +221,8 @@ int run_bench_stream(int argc, char** argv) {
     results["pixel_crf"] = pixel_crf;
     results["quantizer"] = o.codec.steady_quantizer ? "steady" : "adaptive";
     results["hold_out_of_view"] = o.hold_out_of_view;
+    results["hold_bounces"] = o.hold_bounces;
+    results["direction_qp"] = o.codec.direction_qp_offset;
 
     // Server time with 1, 8, 32 clients, per stream mode; the bitrate from the first run.
     std::vector<std::string> modes;
