@@ -94,7 +94,6 @@ void VrlmMarker::render_depth_maps(const GpuScene& scene, const std::vector<Came
         layers_.assign(kDepthLayers, DepthLayer{});
     }
     ++runs_;
-    drawn_ = reused_ = 0;
     view_proj_.clear();
     near_far_.clear();
     layer_.clear();
@@ -148,13 +147,12 @@ void VrlmMarker::run(const GpuScene& scene, const TexelGBuffer& tsg, const Frame
     StageScope stage(timer, "mark");
     if (tsg.generation() != valid_generation_) list_valid_texels(tsg);
     const bool use_cameras = plan.mark_visible && !cameras.empty();
+    drawn_ = reused_ = 0;
     if (use_cameras)
         render_depth_maps(scene,
                           std::vector<CameraPose>(cameras.begin(),
                                                   cameras.begin() + std::min<std::size_t>(kMaxMarkCameras, cameras.size())),
                           tsg.generation());
-    else
-        drawn_ = reused_ = 0;
     mark_program_.use();
     mark_program_.set("u_camera_count", use_cameras ? static_cast<int>(view_proj_.size()) : 0);
     if (use_cameras) {

@@ -35,9 +35,8 @@ ServerRefine server_refine_from_args(const ArgParser& args);
 
 // What a server streams: --hold-out-of-view on|off and --hold-bounces on|off
 // (RenderServerOptions::hold_out_of_view, hold_bounces: while a light change
-// settles), --quantizer
-// steady|adaptive (CodecOptions::steady_quantizer) and --direction-qp D
-// (CodecOptions::direction_qp_offset).
+// settles), --quantizer steady|adaptive (CodecOptions::steady_quantizer) and
+// --direction-qp D (CodecOptions::direction_qp_offset).
 struct StreamChoices {
     bool hold_out_of_view = true;
     bool hold_bounces = true;

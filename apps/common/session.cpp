@@ -365,8 +365,7 @@ nlohmann::json session_json(const SessionResult& r) {
         rows.push_back({{"frame", row.frame}, {"time_s", row.time}, {"strategy", row.strategy},
                         {"marked", row.marked}, {"marked_diffuse", row.marked_diffuse},
                         {"marked_specular", row.marked_specular}, {"depth_maps", row.depth_maps},
-                        {"gi_cpu_ms", row.gi_cpu_ms()},
-                        {"gi_gpu_ms", row.gi_gpu_ms()}, {"stages", stages}});
+                        {"gi_cpu_ms", row.gi_cpu_ms()}, {"gi_gpu_ms", row.gi_gpu_ms()}, {"stages", stages}});
     }
     return {{"lightmap", r.lightmap}, {"valid_texels", r.valid_texels}, {"frames", rows}};
 }
