@@ -9,6 +9,7 @@ add_library(lc_gi STATIC
   bounce.cpp
   dead_reckoning.cpp
   update_scheduler.cpp
+  depth_pyramid.cpp
   vrlm_marker.cpp
   lightmap_baker.cpp
   gi_sources.cpp

@@ -144,6 +144,7 @@ FrameStats LightmapBaker::run_frame(const FramePlan& plan, const std::vector<Cam
     stats.marked_diffuse = counts.diffuse;
     stats.marked_specular = counts.specular;
     stats.depth_maps = marker_.depth_maps_drawn();
+    stats.mark_visited = marker_.texels_visited();
     if (counts.texels > 0) {
         const glm::vec3 eye = cameras.empty() ? options_.camera_position : cameras.front().position;
         trace_listed(eye, p.trace_all, shared_specular, counts.texels, &timer);

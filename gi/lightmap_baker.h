@@ -55,6 +55,7 @@ struct FrameStats {
     Strategy strategy = Strategy::Idle;
     std::size_t marked = 0, marked_diffuse = 0, marked_specular = 0;
     std::size_t depth_maps = 0;   // depth maps the marking drew (the others were kept from earlier frames)
+    std::size_t mark_visited = 0; // surface texels the marking visited (the tiles that may need a mark)
     std::map<std::string, StageTime> stages;
 };
 

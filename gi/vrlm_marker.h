@@ -5,7 +5,11 @@
 // an R8UI texture over the lightmap, bit 0 = needs specular, bit 1 = needs
 // diffuse, and appends the marked texels to the cone tracer's list. Which
 // bits a visible texel gets is the scheduler's FramePlan. The pass visits
-// the TSG's surface texels only (listed once per TSG). A marking that tests
+// the TSG's surface texels only (listed once per TSG, in 8x8 tiles), and of
+// those only the tiles that may need a mark: tiles in the fill rows, and
+// tiles that meet a camera's frustum (on the CPU) and are not wholly behind
+// what its depth map holds (on the GPU, from the maps' farthest-depth
+// pyramids, shaders/vrlm_tiles.comp). A marking that tests
 // the cameras also writes which texels they see (in_view()), which the server
 // uses to send what is out of view only once the lightmap settles.
 #pragma once
@@ -15,6 +19,7 @@
 #include "engine/gpu_scene.h"
 #include "engine/shader.h"
 #include "engine/stage_timer.h"
+#include "gi/depth_pyramid.h"
 #include "gi/dead_reckoning.h"
 #include "gi/texel_gbuffer.h"
 #include "gi/update_scheduler.h"
@@ -37,6 +42,10 @@ struct MarkerOptions {
     // smoothly moving camera's current pose is its last predicted one); 0 =
     // draw every camera's map in every run.
     float reuse_pixels = 0.25f;
+    // Visit only the tiles of surface texels that may get a mark (in the
+    // fill rows, or in a camera's frustum and not behind its depth map);
+    // false = every surface texel, as before (the marks are the same either way).
+    bool cull_tiles = true;
 };
 
 class VrlmMarker {
@@ -64,6 +73,9 @@ public:
     // same run) served.
     std::size_t depth_maps_drawn() const { return drawn_; }
     std::size_t depth_maps_reused() const { return reused_; }
+    // The surface texels the last run visited (all of them without
+    // cull_tiles or for a full trace). Reads a counter back from the GPU.
+    std::size_t texels_visited() const;
 
 private:
     // A depth map kept in a layer of depth_maps_.
@@ -76,6 +88,18 @@ private:
         std::uint64_t last_used = 0;       // the run that last used it
     };
     static constexpr std::size_t kDepthLayers = 2 * kMaxMarkCameras;   // this run's and the last run's
+    // An 8x8 tile's surface texels: a slice of the valid-texel list, and the
+    // sphere bounding their surface points.
+    struct TexelTile {
+        GLuint first = 0, count = 0;   // entries of valid_ (after its count)
+        int row = 0;                   // the tile's first lightmap row
+        glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of its surface points
+        glm::vec3 center{0.0f};
+        float radius = 0.0f;           // bounding sphere
+    };
+    static constexpr GLuint kVisitAlways = 256;       // vrlm_tiles.comp LC_VISIT_ALWAYS
+    static constexpr GLuint kTestEveryCamera = 512;   // LC_TEST_EVERY_CAMERA
+    static constexpr std::size_t kVisitHeader = 8 * sizeof(GLuint);   // dispatch x, y, z, tiles, texels, padding
 
     void render_depth_maps(const GpuScene& scene, const std::vector<CameraPose>& cameras, std::uint64_t generation);
     bool serves(const DepthLayer& layer, const Camera& camera, float aspect, float radius) const;
@@ -83,15 +107,25 @@ private:
         return options_.depth_bias > 0.0f ? options_.depth_bias : 0.002f * scene_radius;
     }
     void list_valid_texels(const TexelGBuffer& tsg);
+    // The tiles the tile pass considers: (first entry of valid_, texel
+    // count, flags, tile index); flags = the cameras whose frustum the tile
+    // meets (bits 0-7), kVisitAlways, kTestEveryCamera (no tile test).
+    std::vector<glm::uvec4> candidate_tiles(const FramePlan& plan, bool use_cameras) const;
+    void set_camera_uniforms(const Program& program, const Scene& scene, float yfov) const;
     void clear_in_view();
 
     int resolution_;
     MarkerOptions options_;
     DepthPass depth_pass_;
-    Program mark_program_;
+    Program mark_program_, tiles_program_;
+    DepthPyramid pyramid_;
     Framebuffer fbo_;
     Texture depth_maps_, markmap_, in_view_;
     Buffer valid_;                     // count, then the surface texels (x | y << 16, in 8x8 tiles)
+    std::vector<TexelTile> tiles_;     // the non-empty tiles of valid_, in its order
+    Buffer boxes_;                     // per tile: its surface points' bounds (two vec4)
+    Buffer candidates_;                // this run's candidate_tiles()
+    Buffer visit_;                     // the tiles the texel pass visits (vrlm_tiles.comp's header and list)
     std::size_t valid_count_ = 0;
     std::uint64_t valid_generation_ = 0;   // the TSG run it lists (0: none yet)
     int depth_height_ = 0;

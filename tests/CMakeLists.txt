@@ -134,6 +134,7 @@ cli_test(error.direction-qp fail "--direction-qp must be in -51..51" ${LC} serve
 cli_test(error.hold-out-of-view fail "--hold-out-of-view must be on or off" ${LC} serve --hold-out-of-view maybe)
 cli_test(error.hold-bounces fail "--hold-bounces must be on or off" ${LC} serve --hold-bounces maybe)
 cli_test(error.mark-reuse fail "--mark-reuse -1: expected 0 to 16 depth-map pixels" ${LC} bench vrlm --mark-reuse -1)
+cli_test(error.mark-cull fail "--mark-cull must be on or off" ${LC} bench vrlm --mark-cull maybe)
 cli_test(error.pixel-crf fail "--crf and --pixel-crf take x264 CRF values 0..51"
          ${LC} bench stream --pixel-crf 60 --out ${CLI_OUT}/x)
 cli_test(error.quantizer fail "--quantizer must be steady or adaptive" ${LC} bench stream --quantizer fixed --out ${CLI_OUT}/x)

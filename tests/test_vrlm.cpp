@@ -310,6 +310,73 @@ TEST_CASE("marking keeps its depth maps for cameras that stay within a fraction 
     CHECK(kept->baker->marker().depth_maps_drawn() == 1);
 }
 
+TEST_CASE("marking visits only the tiles in a camera's frustum or the fill rows, with the same marks", "[vrlm][mark]") {
+    // Two bakers of one scene, one visiting every surface texel
+    // (cull_tiles false): every plan must give the same Markmap, the same
+    // in-view texels and the same marked counts, while the first visits
+    // fewer texels whenever the cameras see part of the scene.
+    Material white;
+    white.base_color = glm::vec4(0.7f, 0.7f, 0.7f, 1.0f);
+    const Mesh wall = MeshBuilder("wall", 0).box({-0.1f, 0, -4}, {0.1f, 2.5f, 4}, 0.0f, false).build();
+    MarkerOptions every_tile;
+    every_tile.cull_tiles = false;
+    auto culled = bake_floor_with_wall({white}, wall, 64);
+    auto all = bake_floor_with_wall({white}, wall, 64, every_tile);
+    const std::size_t valid = all->baker->marker().valid_texels();
+
+    const float fov = glm::radians(60.0f);
+    const CameraPose now = pose_looking_at(0.0, {-3, 1, 0}, {0, 0.5f, 0}, fov, 1.5f);
+    const CameraPose later = pose_looking_at(0.066, {-3, 1, 0}, {-3.5f, 0.0f, 3.0f}, fov, 1.5f);
+    const CameraPose corner = pose_looking_at(0.1, {3.5f, 0.3f, 3.5f}, {4.0f, 0.0f, 4.0f}, glm::radians(30.0f), 1.5f);
+    FramePlan camera_only;
+    camera_only.strategy = Strategy::CameraOnly;
+    camera_only.mark_visible = true;
+    camera_only.visible_specular = true;
+    FramePlan light = camera_only;   // a light change: visible stale texels and a band of fill rows
+    light.strategy = Strategy::LightChange;
+    light.stale_all = true;
+    light.visible_diffuse = true;
+    light.fill_row_begin = 8;
+    light.fill_row_end = 21;
+    FramePlan fill;                  // a fill frame without cameras
+    fill.strategy = Strategy::Fill;
+    fill.fill_row_begin = 21;
+    fill.fill_row_end = 40;
+    FramePlan full;
+    full.strategy = Strategy::Full;
+    full.trace_all = true;
+
+    struct Step {
+        FramePlan plan;
+        std::vector<CameraPose> cameras;
+        bool fewer;   // the culling baker visits fewer texels
+    };
+    const std::vector<Step> steps = {
+        {camera_only, {now, later}, true},
+        {camera_only, {corner}, true},   // a narrow view into a corner of the floor
+        {light, {now}, true},
+        {fill, {}, true},                // in view stays the last tested cameras'
+        {full, {}, false},
+    };
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        CAPTURE(i);
+        const FrameStats a = culled->baker->run_frame(steps[i].plan, steps[i].cameras);
+        const FrameStats b = all->baker->run_frame(steps[i].plan, steps[i].cameras);
+        CHECK(a.marked > 0);
+        CHECK(a.marked == b.marked);
+        CHECK(a.marked_diffuse == b.marked_diffuse);
+        CHECK(a.marked_specular == b.marked_specular);
+        CHECK(culled->baker->marker().read_markmap() == all->baker->marker().read_markmap());
+        CHECK(culled->baker->marker().read_in_view() == all->baker->marker().read_in_view());
+        CHECK(all->baker->marker().texels_visited() == valid);
+        const std::size_t visited = culled->baker->marker().texels_visited();
+        CHECK(visited >= a.marked);
+        if (steps[i].fewer) CHECK(visited < valid);
+        else CHECK(visited == valid);
+        std::cout << "step " << i << ": marked " << a.marked << ", visited " << visited << " of " << valid << "\n";
+    }
+}
+
 TEST_CASE("marking sees through the back of a single-sided wall, as the viewers draw it", "[vrlm][mark]") {
     // A one-quad wall facing +x, away from the camera at x = -3: the clients
     // cull its back, so the floor behind it is in view, unless the wall's

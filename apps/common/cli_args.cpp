@@ -110,6 +110,11 @@ float parse_float(const std::string& flag, const std::string& value) {
     return v;
 }
 
+bool parse_either(const std::string& flag, const std::string& value, const char* yes, const char* no) {
+    if (value != yes && value != no) throw UsageError(flag + " must be " + yes + " or " + no);
+    return value == yes;
+}
+
 std::pair<int, int> parse_size(const std::string& flag, const std::string& value) {
     const auto x = value.find('x');
     if (x == std::string::npos) throw UsageError(flag + " " + value + ": expected WIDTHxHEIGHT, e.g. 1280x720");

@@ -54,5 +54,7 @@ int parse_int(const std::string& flag, const std::string& value, int min, int ma
 float parse_float(const std::string& flag, const std::string& value);
 std::pair<int, int> parse_size(const std::string& flag, const std::string& value);   // "WxH"
 std::vector<float> parse_floats(const std::string& flag, const std::string& value, std::size_t count);  // "a,b,c"
+// A flag with two values ("on|off"): whether it is `yes`.
+bool parse_either(const std::string& flag, const std::string& value, const char* yes, const char* no);
 
 }  // namespace lc

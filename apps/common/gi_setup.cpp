@@ -124,11 +124,8 @@ void add_server_refine_options(ArgParser& args) {
 }
 
 namespace {
-// A flag with two values: whether it has `yes`.
 bool either(const ArgParser& args, const char* flag, const char* yes, const char* no) {
-    const std::string v = args.require(flag);
-    if (v != yes && v != no) throw UsageError(std::string(flag) + " must be " + yes + " or " + no);
-    return v == yes;
+    return parse_either(flag, args.require(flag), yes, no);
 }
 }  // namespace
 

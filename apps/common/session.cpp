@@ -295,6 +295,7 @@ SessionResult run_session(const Scene& scene, const SessionScript& script, const
             row.marked_diffuse = stats.marked_diffuse;
             row.marked_specular = stats.marked_specular;
             row.depth_maps = stats.depth_maps;
+            row.mark_visited = stats.mark_visited;
             row.stages = stats.stages;
             if (f == 0) result.valid_texels = stats.marked;
         } else {
@@ -341,12 +342,12 @@ const char* const kStageColumns[] = {"shadow", "tsg", "voxelize", "inject", "mip
 
 void write_session_csv(const SessionResult& r, const std::filesystem::path& path) {
     std::ofstream out(path);
-    out << "frame,time_s,strategy,marked,marked_diffuse,marked_specular,depth_maps,gi_cpu_ms,gi_gpu_ms";
+    out << "frame,time_s,strategy,marked,marked_diffuse,marked_specular,depth_maps,mark_visited,gi_cpu_ms,gi_gpu_ms";
     for (const char* s : kStageColumns) out << "," << s << "_cpu_ms," << s << "_gpu_ms";
     out << "\n";
     for (const FrameRow& row : r.rows) {
         out << row.frame << "," << row.time << "," << row.strategy << "," << row.marked << "," << row.marked_diffuse
-            << "," << row.marked_specular << "," << row.depth_maps << "," << row.gi_cpu_ms() << "," << row.gi_gpu_ms();
+            << "," << row.marked_specular << "," << row.depth_maps << "," << row.mark_visited << "," << row.gi_cpu_ms() << "," << row.gi_gpu_ms();
         for (const char* s : kStageColumns) {
             auto it = row.stages.find(s);
             out << "," << (it == row.stages.end() ? 0.0 : it->second.cpu_ms) << ","
@@ -365,6 +366,7 @@ nlohmann::json session_json(const SessionResult& r) {
         rows.push_back({{"frame", row.frame}, {"time_s", row.time}, {"strategy", row.strategy},
                         {"marked", row.marked}, {"marked_diffuse", row.marked_diffuse},
                         {"marked_specular", row.marked_specular}, {"depth_maps", row.depth_maps},
+                        {"mark_visited", row.mark_visited},
                         {"gi_cpu_ms", row.gi_cpu_ms()}, {"gi_gpu_ms", row.gi_gpu_ms()}, {"stages", stages}});
     }
     return {{"lightmap", r.lightmap}, {"valid_texels", r.valid_texels}, {"frames", rows}};

@@ -67,7 +67,8 @@ struct FrameRow {
     double time = 0.0;
     std::string strategy;
     std::size_t marked = 0, marked_diffuse = 0, marked_specular = 0;
-    std::size_t depth_maps = 0;   // VRLM depth maps drawn
+    std::size_t depth_maps = 0;     // VRLM depth maps drawn
+    std::size_t mark_visited = 0;   // surface texels the marking visited
     std::map<std::string, StageTime> stages;
     double gi_cpu_ms() const;   // all stages
     double gi_gpu_ms() const;

@@ -17,6 +17,8 @@ void add_session_options(ArgParser& args) {
         .option("--mark-size", "W", "width of the VRLM depth maps (height from the aspect)", "320")
         .option("--mark-reuse", "PIXELS", "a depth map kept from an earlier frame serves a camera turned by at most\n"
                 "PIXELS of its pixels (and moved by at most a quarter of the depth bias); 0 = draw every map", "0.25")
+        .option("--mark-cull", "on|off", "marking visits only the 8x8 tiles of surface texels that meet a camera's\n"
+                "frustum or lie in the fill rows (off: every surface texel; the marks are the same)", "on")
         .flag("--no-depth-prepass", "the Cloud Baking GI map without its depth pre-pass (every covered fragment\n"
               "traces its cones, as before the pre-pass existed)");
 }
@@ -30,6 +32,7 @@ SessionOptions session_options_from_args(const ArgParser& args) {
     o.bake.marker.reuse_pixels = parse_float("--mark-reuse", args.require("--mark-reuse"));
     if (!(o.bake.marker.reuse_pixels >= 0.0f && o.bake.marker.reuse_pixels <= 16.0f))
         throw UsageError("--mark-reuse " + args.require("--mark-reuse") + ": expected 0 to 16 depth-map pixels");
+    o.bake.marker.cull_tiles = parse_either("--mark-cull", args.require("--mark-cull"), "on", "off");
     o.baseline_depth_prepass = !args.has("--no-depth-prepass");
     return o;
 }
