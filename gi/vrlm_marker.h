@@ -89,7 +89,7 @@ private:
     };
     static constexpr std::size_t kDepthLayers = 2 * kMaxMarkCameras;   // this run's and the last run's
     // An 8x8 tile's surface texels: a slice of the valid-texel list, and the
-    // sphere bounding their surface points.
+    // box and sphere bounding their surface points.
     struct TexelTile {
         GLuint first = 0, count = 0;   // entries of valid_ (after its count)
         int row = 0;                   // the tile's first lightmap row

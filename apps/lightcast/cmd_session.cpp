@@ -17,8 +17,9 @@ void add_session_options(ArgParser& args) {
         .option("--mark-size", "W", "width of the VRLM depth maps (height from the aspect)", "320")
         .option("--mark-reuse", "PIXELS", "a depth map kept from an earlier frame serves a camera turned by at most\n"
                 "PIXELS of its pixels (and moved by at most a quarter of the depth bias); 0 = draw every map", "0.25")
-        .option("--mark-cull", "on|off", "marking visits only the 8x8 tiles of surface texels that meet a camera's\n"
-                "frustum or lie in the fill rows (off: every surface texel; the marks are the same)", "on")
+        .option("--mark-cull", "on|off", "marking visits only the 8x8 tiles of surface texels in the fill rows or that\n"
+                "a camera may see (in its frustum, not behind its depth map); off: every surface texel\n"
+                "(the marks are the same)", "on")
         .flag("--no-depth-prepass", "the Cloud Baking GI map without its depth pre-pass (every covered fragment\n"
               "traces its cones, as before the pre-pass existed)");
 }
