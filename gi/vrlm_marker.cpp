@@ -71,10 +71,7 @@ void VrlmMarker::list_valid_texels(const TexelGBuffer& tsg) {
                     tile.hi = glm::max(tile.hi, glm::vec3(p[0], p[1], p[2]));
                 }
             tile.count = static_cast<GLuint>(list.size() - 1) - tile.first;
-            if (tile.count == 0) continue;
-            tile.center = 0.5f * (tile.lo + tile.hi);
-            tile.radius = 0.5f * glm::length(tile.hi - tile.lo);
-            tiles_.push_back(tile);
+            if (tile.count > 0) tiles_.push_back(tile);
         }
     list[0] = static_cast<GLuint>(list.size() - 1);
     glNamedBufferSubData(valid_.id(), 0, static_cast<GLsizeiptr>(list.size() * sizeof(GLuint)), list.data());
@@ -124,13 +121,15 @@ std::vector<glm::uvec4> VrlmMarker::candidate_tiles(const FramePlan& plan, bool 
         }
         GLuint flags = 0;
         if (plan.trace_all || (tile.row < plan.fill_row_end && tile.row + 8 > plan.fill_row_begin)) flags = kVisitAlways;
-        // A margin for the shader's rounding at a plane (its test divides by w).
-        const float margin = tile.radius * 1.001f + 1e-4f * (glm::length(tile.center) + 1.0f);
+        // The box's bounding sphere, with a margin for the shader's rounding
+        // at a plane (its test divides by w).
+        const glm::vec3 center = 0.5f * (tile.lo + tile.hi);
+        const float margin = 0.5f * glm::length(tile.hi - tile.lo) * 1.001f + 1e-4f * (glm::length(center) + 1.0f);
         for (std::size_t c = 0; c < cameras; ++c) {
             bool outside = false;
             for (int p = 0; p < 6 && !outside; ++p) {
                 const glm::vec4& q = planes[c * 6 + p];
-                outside = glm::dot(glm::vec3(q), tile.center) + q.w < -margin * glm::length(glm::vec3(q));
+                outside = glm::dot(glm::vec3(q), center) + q.w < -margin * glm::length(glm::vec3(q));
             }
             if (!outside) flags |= 1u << c;
         }

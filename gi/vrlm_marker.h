@@ -89,13 +89,11 @@ private:
     };
     static constexpr std::size_t kDepthLayers = 2 * kMaxMarkCameras;   // this run's and the last run's
     // An 8x8 tile's surface texels: a slice of the valid-texel list, and the
-    // box and sphere bounding their surface points.
+    // box bounding their surface points.
     struct TexelTile {
         GLuint first = 0, count = 0;   // entries of valid_ (after its count)
         int row = 0;                   // the tile's first lightmap row
         glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of its surface points
-        glm::vec3 center{0.0f};
-        float radius = 0.0f;           // bounding sphere
     };
     static constexpr GLuint kVisitAlways = 256;       // vrlm_tiles.comp LC_VISIT_ALWAYS
     static constexpr GLuint kTestEveryCamera = 512;   // LC_TEST_EVERY_CAMERA
